@@ -1,9 +1,18 @@
-"""Test-run isolation shared by every test in the repository.
+"""
+Test-run isolation shared by every test in the repository.
 
 Each pytest run gets its own ROS domain (held with a lock file so two runs on one
 machine never share one), its own ROS log directory, and DDS discovery restricted to
-this machine. Child processes started by tests inherit all of it through os.environ.
+this machine, and DDS on loopback and shared memory only (``BUOY_DDS=loopback``, see
+buoy_runtime.dds). Child processes started by tests inherit all of it through os.environ.
+
+A deadline in a test is how long a condition may take on a quiet machine. Tests share
+machines (CI runners, a desk running a build), so every deadline of ``wait_until``,
+``Processes.stop`` and ``Processes.exit_status`` stretches by DEADLINE_SCALE
+(``BUOY_TEST_DEADLINE_SCALE``, default 4): a condition that holds early ends the wait
+early, so only a failing test pays for it.
 """
+import contextlib
 import fcntl
 import os
 import random
@@ -16,6 +25,7 @@ import time
 import pytest
 
 _domain_lock = None
+DEADLINE_SCALE = float(os.environ.get('BUOY_TEST_DEADLINE_SCALE', '4'))
 
 
 def _claim_domain_id() -> int:
@@ -24,7 +34,9 @@ def _claim_domain_id() -> int:
     candidates = list(range(1, 101))
     random.shuffle(candidates)
     for domain in candidates:
-        lock = open(os.path.join(tempfile.gettempdir(), f'buoy-test-ros-domain-{domain}.lock'), 'w')
+        lock = open(
+            os.path.join(tempfile.gettempdir(), f'buoy-test-ros-domain-{domain}.lock'), 'w'
+        )
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -36,7 +48,10 @@ def _claim_domain_id() -> int:
 
 
 def pytest_configure(config):
+    from buoy_runtime.dds import apply_network_mode
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ['BUOY_DDS'] = 'loopback'
+    apply_network_mode()
     os.environ['ROS_DOMAIN_ID'] = str(_claim_domain_id())
     os.environ['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='buoy-test-ros-log-')
     os.environ.setdefault('MPLBACKEND', 'Agg')
@@ -60,7 +75,9 @@ class Processes:
         child_env = os.environ.copy()
         child_env.update(env or {})
         log = open(log_path, 'wb')
-        process = subprocess.Popen(args, env=child_env, stdout=log, stderr=subprocess.STDOUT, **kwargs)
+        process = subprocess.Popen(
+            args, env=child_env, stdout=log, stderr=subprocess.STDOUT, **kwargs
+        )
         process.log_path = log_path
         self._children.append((process, log))
         return process
@@ -71,14 +88,23 @@ class Processes:
             return log.read().decode(errors='replace')
 
     @staticmethod
+    def exit_status(process, timeout) -> int:
+        """Wait up to ``timeout`` seconds (x DEADLINE_SCALE) for ``process`` to end; its status."""
+        return process.wait(timeout=timeout * DEADLINE_SCALE)
+
+    @staticmethod
     def stop(process, grace=5.0) -> int:
-        """SIGINT, then SIGTERM, then SIGKILL, each after ``grace`` seconds; return the exit code."""
+        """
+        SIGINT, then SIGTERM, then SIGKILL, each after ``grace`` seconds (x DEADLINE_SCALE).
+
+        Return the exit code.
+        """
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             if process.poll() is not None:
                 break
             process.send_signal(sig)
             try:
-                process.wait(timeout=grace)
+                process.wait(timeout=grace * DEADLINE_SCALE)
             except subprocess.TimeoutExpired:
                 continue
         return process.wait()
@@ -89,10 +115,9 @@ class Processes:
             log.close()
 
 
-@pytest.fixture
-def processes(tmp_path):
-    """Start child processes in a test; every one is stopped by PID when the test ends."""
-    group = Processes(str(tmp_path))
+@contextlib.contextmanager
+def _process_group(log_dir):
+    group = Processes(str(log_dir))
     try:
         yield group
     finally:
@@ -100,8 +125,25 @@ def processes(tmp_path):
 
 
 @pytest.fixture
-def ros_node():
-    """An rclpy node in this test process, in a context and executor of its own (``node.executor``)."""
+def processes(tmp_path):
+    """Start child processes in a test; every one is stopped by PID when the test ends."""
+    with _process_group(tmp_path) as group:
+        yield group
+
+
+@pytest.fixture(scope='module')
+def module_processes(tmp_path_factory):
+    """
+    Return ``processes`` shared by the tests of one module.
+
+    Stopped when the module's tests end.
+    """
+    with _process_group(tmp_path_factory.mktemp('processes')) as group:
+        yield group
+
+
+@contextlib.contextmanager
+def _test_node():
     import rclpy
     import rclpy.executors
     context = rclpy.Context()
@@ -117,9 +159,31 @@ def ros_node():
         rclpy.try_shutdown(context=context)
 
 
+@pytest.fixture
+def ros_node():
+    """
+    Return an rclpy node in this test process, in a context and executor of its own.
+
+    (``node.executor``).
+    """
+    with _test_node() as node:
+        yield node
+
+
+@pytest.fixture(scope='module')
+def module_ros_node():
+    """``ros_node`` shared by the tests of one module."""
+    with _test_node() as node:
+        yield node
+
+
 def _wait_until(condition, timeout=10.0, spin=None, period=0.02):
-    """Poll ``condition`` (spinning node ``spin`` meanwhile) until true or ``timeout``; return its last value."""
-    deadline = time.monotonic() + timeout
+    """
+    Poll ``condition`` (spinning node ``spin`` meanwhile) until true or ``timeout`` s.
+
+    The timeout stretches by DEADLINE_SCALE. Return the condition's last value.
+    """
+    deadline = time.monotonic() + timeout * DEADLINE_SCALE
     while True:
         value = condition()
         if value or time.monotonic() > deadline:
@@ -130,13 +194,17 @@ def _wait_until(condition, timeout=10.0, spin=None, period=0.02):
             time.sleep(period)
 
 
-@pytest.fixture
+@pytest.fixture(scope='session')
 def wait_until():
-    """``wait_until(condition, timeout=10, spin=node)``: poll instead of sleeping a fixed time."""
+    """
+    Give ``wait_until``: poll instead of sleeping a fixed time.
+
+    Call it as ``wait_until(condition, timeout=10, spin=node)``.
+    """
     return _wait_until
 
 
-@pytest.fixture
+@pytest.fixture(scope='session')
 def python():
-    """The interpreter of this test run (the one with ROS 2 on its path)."""
+    """Return the interpreter of this test run (the one with ROS 2 on its path)."""
     return sys.executable

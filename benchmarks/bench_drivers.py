@@ -1,4 +1,5 @@
-"""Driver latency: from a frame's last byte written to a pty to the message reaching a subscriber.
+"""
+Driver latency: from a frame's last byte written to a pty to the message reaching a subscriber.
 
 A fake VN-100 (this process) writes ``$VNYMR`` lines to a real pty at 100 Hz, each carrying its
 sequence number in the x angular rate; the time of each write is kept. Three readers of the
@@ -9,11 +10,10 @@ same frames on the same pty, measured in this run:
 3. the imu_driver executable (a separate process) publishing sensor_msgs/Imu over DDS to a
    subscriber in this process; the latency includes the read, parse, conversion and DDS.
 
-Prints median and p99 per reader, and the driver's extra cost over the baseline.
+Reports median and p99 of readers 2 and 3 beside the baseline's.
 """
 import os
 import random
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -21,13 +21,13 @@ import threading
 import time
 import tty
 
-import rclpy
-import serial
-from rclpy.executors import SingleThreadedExecutor
-from sensor_msgs.msg import Imu
-
 from buoy_drivers.protocols import vn100
 from buoy_drivers.transport import SerialTransport
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from report import LOWER, median_p99, report
+from sensor_msgs.msg import Imu
+import serial
 
 FRAMES = 400
 WARM_UP = 20
@@ -36,7 +36,8 @@ SEQUENCE_SCALE = 1e-3  # rad/s of x angular rate per sequence number
 
 
 def frame(sequence: int) -> bytes:
-    return vn100.encode(vn100.YmrMeasurement(0.0, 0.0, 0.0, (2e-5, 0.0, 4.5e-5), (0.0, 0.0, -9.80665),
+    return vn100.encode(vn100.YmrMeasurement(0.0, 0.0, 0.0, (2e-5, 0.0, 4.5e-5),
+                                             (0.0, 0.0, -9.80665),
                                              (sequence * SEQUENCE_SCALE, 0.0, 0.0)))
 
 
@@ -45,7 +46,7 @@ def sequence_of(rate_x: float) -> int:
 
 
 class FakeImu:
-    """Writes numbered frames to the pty master; written[sequence] = monotonic time after the write."""
+    """Writes numbered frames to the pty master; written[sequence]: monotonic time after."""
 
     def __init__(self, master: int):
         self.master = master
@@ -119,12 +120,14 @@ def driver_over_dds(link, master):
     env.setdefault('ROS_DOMAIN_ID', str(random.randint(1, 100)))
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='bench-drivers-log-'))
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOG_DIR')})
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
+                                           'ROS_LOG_DIR')})
     stop_drain = threading.Event()
     drain = threading.Thread(target=FakeImu(master).drain, args=(stop_drain,), daemon=True)
     drain.start()
-    process = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.executables', 'buoy_drivers', 'imu_driver',
-                                '--ros-args', '-p', f'port:={link}', '-p', 'rate_hz:=100.0'],
+    process = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.executables',
+                                'buoy_drivers', 'imu_driver', '--ros-args',
+                                '-p', f'port:={link}', '-p', 'rate_hz:=100.0'],
                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -161,11 +164,6 @@ def driver_over_dds(link, master):
         rclpy.try_shutdown(context=context)
 
 
-def summary(values) -> tuple:
-    ordered = sorted(values)
-    return statistics.median(ordered), ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
-
-
 def main() -> int:
     directory = tempfile.mkdtemp(prefix='bench-drivers-')
     master, slave = os.openpty()
@@ -175,7 +173,7 @@ def main() -> int:
     os.symlink(os.ttyname(slave), link)
     results = {}
     try:
-        results['baseline: raw pyserial read'] = run_reader(master, raw_pyserial(link))
+        results['raw pyserial read'] = run_reader(master, raw_pyserial(link))
         results['transport + parser, no ROS'] = run_reader(master, transport_and_parser(link))
         results['imu_driver -> DDS -> subscriber'] = driver_over_dds(link, master)
     finally:
@@ -183,23 +181,20 @@ def main() -> int:
         os.close(master)
         os.close(slave)
         os.rmdir(directory)
-    print(f'VN-100 $VNYMR at {1 / PERIOD:.0f} Hz, {FRAMES} frames ({WARM_UP} warm-up dropped), latency '
-          'from the last byte written to the pty:')
-    print(f"{'reader':36s} {'received':>9s} {'median ms':>10s} {'p99 ms':>8s}")
-    for name, (values, count) in results.items():
+    print(f'VN-100 $VNYMR at {1 / PERIOD:.0f} Hz, {FRAMES} frames ({WARM_UP} warm-up dropped), '
+          'latency from the last byte written to the pty')
+    baseline_name = 'raw pyserial read'
+    base_values, _ = results[baseline_name]
+    base = median_p99(base_values)
+    for name in ('transport + parser, no ROS', 'imu_driver -> DDS -> subscriber'):
+        values, count = results[name]
         if not values:
-            print(f'{name:36s} {count:9d} {"-":>10s} {"-":>8s}')
-            continue
-        median, p99 = summary(values)
-        print(f'{name:36s} {count:9d} {median * 1e3:10.3f} {p99 * 1e3:8.3f}')
-    base = summary(results['baseline: raw pyserial read'][0])
-    ros = results['imu_driver -> DDS -> subscriber'][0]
-    if not ros:
-        print('the driver delivered nothing', file=sys.stderr)
-        return 1
-    driver = summary(ros)
-    print(f'driver over DDS vs baseline: median +{(driver[0] - base[0]) * 1e3:.3f} ms, '
-          f'p99 +{(driver[1] - base[1]) * 1e3:.3f} ms')
+            print(f'{name}: nothing received', file=sys.stderr)
+            return 1
+        figures = median_p99(values)
+        for label, value, reference in zip(('median', 'p99'), figures, base):
+            report('drivers', f'{name}, {label}', value * 1e3, 'ms', baseline_name,
+                   reference * 1e3, LOWER, note=f'{count} of {FRAMES} frames received')
     return 0
 
 

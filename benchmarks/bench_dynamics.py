@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Benchmark of the buoy dynamics: real-time stepping and batch integration.
+"""
+Benchmark of the buoy dynamics: real-time stepping, batch integration, the plant loop.
 
-Prints figures beside a baseline measured in the same run: the same kernel run as
-straightforward pure Python (``NUMBA_DISABLE_JIT=1``, in a child process).
+Reports each figure beside a baseline measured in the same run: the same kernel run as
+straightforward pure Python (``NUMBA_DISABLE_JIT=1``, in a child process). Fails if the
+compiled kernel's trajectories differ from the baseline's.
 """
 import json
 import math
@@ -12,6 +14,7 @@ import sys
 import time
 
 import numpy as np
+from report import HIGHER, LOWER, report
 
 DT_REALTIME = 0.01       # s, the plant node's step
 BATCH_CASES = 1000
@@ -33,8 +36,26 @@ def measure_stepping(n_steps):
     return (time.perf_counter() - start) / n_steps, plant.state_vector.tolist()
 
 
+def measure_loop(seconds, step_rate=200.0):
+    """Run PlantLoop at speed 1 on the wall clock for ``seconds``: (real-time factor, status)."""
+    from buoy_sim.dynamics import Plant
+    from buoy_sim.plant_source import PlantLoop, PlantSource
+    source = PlantSource(Plant())
+    source.step_to(1.0 / step_rate, 0.0, 50e-6)      # compile / warm up
+    loop = PlantLoop(source, lambda now: (0.0, 50e-6), step_rate=step_rate)
+    started = time.monotonic()
+    loop.start()
+    time.sleep(seconds)
+    loop.stop()
+    wall = time.monotonic() - started
+    if loop.error is not None:
+        raise loop.error
+    status = loop.status()
+    return status.sim_time / wall, status
+
+
 def batch_inputs(n_cases):
-    """The first ``n_cases`` of a fixed set of random dives (wing 10-90 deg, m0 0.1-0.5 kg)."""
+    """Return the first ``n_cases`` of a fixed set of dives (wing 10-90 deg, m0 0.1-0.5 kg)."""
     rng = np.random.default_rng(7)
     wing = np.radians(rng.uniform(10.0, 90.0, BATCH_CASES))[:n_cases]
     m0 = rng.uniform(0.1, 0.5, BATCH_CASES)[:n_cases]
@@ -44,8 +65,11 @@ def batch_inputs(n_cases):
 
 
 def measure_batch(n_cases, dt, seconds, repeats=1):
-    """Wall seconds to integrate ``n_cases`` dives of ``seconds`` together (best of ``repeats``:
-    on a shared machine the fastest run is the one least disturbed by other work)."""
+    """
+    Return the wall seconds to integrate ``n_cases`` dives of ``seconds`` together.
+
+    Best of ``repeats``: on a shared machine the fastest run is the least disturbed one.
+    """
     from buoy_sim.dynamics import Dynamics
     dynamics = Dynamics().with_parameters(water_depth=1e6)
     n_steps = int(round(seconds / dt))
@@ -79,34 +103,38 @@ def baseline(mode):
 
 
 def main():
-    print('buoy dynamics benchmark (kernel compiled with numba; baseline: the same kernel with NUMBA_DISABLE_JIT=1)')
-
-    print(f'\n1. Real-time stepping, Plant.step at dt = {DT_REALTIME * 1e3:.0f} ms '
-          f'(RK4, actuators moving)')
+    """Report stepping cost and batch rate beside the pure-Python kernel; 1 if they disagree."""
+    print('buoy dynamics (kernel compiled with numba; baseline: the same kernel with '
+          'NUMBA_DISABLE_JIT=1)')
     cost, _ = measure_stepping(20000)
     base = baseline('stepping')
-    for name, c in (('this library', cost), ('pure-Python RK4 baseline', base['cost'])):
-        print(f'   {name:26s} {c * 1e6:8.2f} us/step   real-time factor '
-              f'{DT_REALTIME / c:9.0f}x')
-    print(f'   speed-up over the baseline: {base["cost"] / cost:.1f}x (goal: >= 1000x real time)')
-    same = np.allclose(measure_stepping(2000)[1], base['final'], rtol=1e-9, atol=1e-12)
-    print(f'   same trajectory as the baseline after 2000 steps: {same}')
+    report('dynamics', f'Plant.step at dt = {DT_REALTIME * 1e3:.0f} ms (RK4, actuators moving)',
+           cost * 1e6, 'us/step', 'pure-Python kernel', base['cost'] * 1e6, LOWER,
+           goal=f'<= {DT_REALTIME / 1000 * 1e6:.0f} us (1000x real time)')
+    same_steps = np.allclose(measure_stepping(2000)[1], base['final'], rtol=1e-9, atol=1e-12)
 
-    print(f'\n2. Batch: {BATCH_CASES} dives of {BATCH_SECONDS:.0f} s integrated together '
-          f'(RK4, dt = {BATCH_DT} s)')
     wall, finals = measure_batch(BATCH_CASES, BATCH_DT, BATCH_SECONDS, repeats=BATCH_REPEATS)
-    simulated = BATCH_CASES * BATCH_SECONDS
     base = baseline('batch')
-    base_rate = 5 * BATCH_SECONDS / base['wall']
-    print(f'   this library              {wall:8.3f} s wall   {simulated / wall:12,.0f} '
-          f'simulated s per wall s (best of {BATCH_REPEATS})')
-    print(f'   pure-Python RK4 baseline  {base["wall"] * BATCH_CASES / 5:8.1f} s wall '
-          f'(from 5 cases)  {base_rate:8,.0f} simulated s per wall s')
-    print(f'   speed-up over the baseline: {simulated / wall / base_rate:.0f}x '
-          f'(goal: >= 100,000 simulated s per wall s)')
-    print(f'   first 5 cases equal the baseline: '
-          f'{np.allclose(finals[:5], base["final"], rtol=1e-9, atol=1e-12)}')
+    same_batch = np.allclose(finals[:5], base['final'], rtol=1e-9, atol=1e-12)
+    report('dynamics', f'batch: {BATCH_CASES} dives of {BATCH_SECONDS:.0f} s, dt = {BATCH_DT} s',
+           BATCH_CASES * BATCH_SECONDS / wall, 'simulated s per wall s',
+           'pure-Python kernel (5 cases)', 5 * BATCH_SECONDS / base['wall'], HIGHER,
+           goal='>= 100,000 simulated s per wall s',
+           note=f'best of {BATCH_REPEATS}; max position error of dt = {BATCH_DT} s against '
+                f'dt = 5 ms after {BATCH_SECONDS:.0f} s: {batch_error() * 1e6:.1f} um')
+    factor, status = measure_loop(2.0)
+    report('dynamics', "PlantLoop (the plant node's stepping thread) at 200 Hz, speed 1, 2 s",
+           factor, 'x', 'requested speed', 1.0, HIGHER, goal='about 1.0, no step given up',
+           note=f'{status.steps} steps, {status.missed_steps} given up, worst lag '
+                f'{status.worst_lag * 1e3:.1f} ms')
+    if not (same_steps and same_batch):
+        print("the compiled kernel does not give the baseline's trajectory", file=sys.stderr)
+        return 1
+    return 0
 
+
+def batch_error():
+    """Max position error (m) of the batch step against dt = 5 ms after BATCH_SECONDS."""
     from buoy_sim.dynamics import Dynamics
     dynamics = Dynamics().with_parameters(water_depth=1e6)
     states, wing, volume = batch_inputs(20)
@@ -114,13 +142,11 @@ def main():
                                       int(BATCH_SECONDS / BATCH_DT), int(BATCH_SECONDS / BATCH_DT))
     fine = dynamics.integrate_batch(states.copy(), wing, volume, 0.005,
                                     int(BATCH_SECONDS / 0.005), int(BATCH_SECONDS / 0.005))
-    error = np.max(np.abs(coarse[:, -1, :2] - fine[:, -1, :2]))
-    print(f'   accuracy of dt = {BATCH_DT} s against dt = 5 ms: max position error '
-          f'after {BATCH_SECONDS:.0f} s = {error * 1e6:.1f} um')
+    return float(np.max(np.abs(coarse[:, -1, :2] - fine[:, -1, :2])))
 
 
 if __name__ == '__main__':
     if len(sys.argv) == 3 and sys.argv[1] == '--child':
         child(sys.argv[2])
     else:
-        main()
+        sys.exit(main())

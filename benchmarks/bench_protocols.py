@@ -1,15 +1,18 @@
-"""Parser throughput (frames/s) per device protocol.
+"""
+Parser throughput (frames/s) per device protocol.
 
 Each parser is fed a stream of valid frames in 256-byte chunks (as a serial read
-returns them). Baselines measured in the same run: the same parser fed one byte at a
-time (the naive way), and a raw scan that only finds frame boundaries and checks the
-checksum (bytes.split for ASCII lines, fixed-length slicing + CRC for binary frames).
+returns them). References measured in the same run: a raw scan that only finds frame
+boundaries and checks the checksum (bytes.split for ASCII lines, fixed-length slicing +
+CRC for binary frames: the ceiling), and the same parser fed one byte at a time (the
+worst case a serial read can produce).
 """
 import math
 import time
 
 from buoy_drivers.protocols import ballast, dynamixel, hull, keller, vn100
 from buoy_drivers.protocols.checksums import crc16_dynamixel, crc16_modbus, xor8
+from report import HIGHER, report
 
 FRAMES = 2000
 CHUNK = 256
@@ -59,24 +62,29 @@ def _bytewise(make):
 
 
 def main() -> None:
-    ymr = vn100.YmrMeasurement(0.1, math.radians(12.0), -0.02, (2e-5, 0.0, 4.5e-5), (0.1, 0.0, -9.8), (0.0, 0.01, 0.0))
+    ymr = vn100.YmrMeasurement(0.1, math.radians(12.0), -0.02, (2e-5, 0.0, 4.5e-5),
+                               (0.1, 0.0, -9.8), (0.0, 0.01, 0.0))
     status = dynamixel.StatusPacket(1, 0, dynamixel.pack_value(2048, 4))
     cases = [
         ('keller F73 reply', lambda: keller.KellerParser(keller.ROLE_HOST),
-         keller.encode(keller.ReadChannelResponse(1, 1.2345, 0)), _fixed_scan(crc16_modbus, 9, True)),
+         keller.encode(keller.ReadChannelResponse(1, 1.2345, 0)),
+         _fixed_scan(crc16_modbus, 9, True)),
         ('vn100 $VNYMR', vn100.Vn100Parser, vn100.encode(ymr), _line_scan),
-        ('hull $HULL', hull.HullParser, hull.encode(hull.HullReading(101325.0, 20.5, 0.42, False)), _line_scan),
+        ('hull $HULL', hull.HullParser,
+         hull.encode(hull.HullReading(101325.0, 20.5, 0.42, False)), _line_scan),
         ('dynamixel status', dynamixel.DynamixelParser, dynamixel.encode(status),
          _fixed_scan(crc16_dynamixel, len(dynamixel.encode(status)), False)),
-        ('ballast $BLST', ballast.BallastParser, ballast.encode(ballast.BallastReading(1e-4, 2e-4, 1e-6, 1)),
-         _line_scan),
+        ('ballast $BLST', ballast.BallastParser,
+         ballast.encode(ballast.BallastReading(1e-4, 2e-4, 1e-6, 1)), _line_scan),
     ]
-    print(f'{FRAMES} frames per protocol; parser fed {CHUNK}-byte chunks vs baselines (frames/s)')
-    print(f'{"protocol":<18} {"bytes":>5} {"parser":>10} {"byte-at-a-time":>15} {"raw scan":>10}')
+    print(f'{FRAMES} frames per protocol, parser fed {CHUNK}-byte chunks')
     for name, make, frame, scan in cases:
         stream = frame * FRAMES
-        print(f'{name:<18} {len(frame):>5} {_rate(_chunked(make), stream):>10.0f} '
-              f'{_rate(_bytewise(make), stream):>15.0f} {_rate(scan, stream):>10.0f}')
+        chunked = _rate(_chunked(make), stream)
+        report('protocols', f'{name} parser, {CHUNK}-byte chunks', chunked, 'frames/s',
+               'raw scan (boundaries + checksum)', _rate(scan, stream), HIGHER)
+        report('protocols', f'{name} parser, one byte at a time', _rate(_bytewise(make), stream),
+               'frames/s', f'{CHUNK}-byte chunks', chunked, HIGHER)
 
 
 if __name__ == '__main__':

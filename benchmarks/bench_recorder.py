@@ -1,45 +1,51 @@
-"""Recording throughput: the bag writer against its ceiling and a peer, and the recorder node.
+"""
+Recording throughput: the bag writer against its ceiling and a peer, and the recorder node.
 
 1. Writer, in process, same serialized data: buoy_log's BagWriter (zstd chunks) against the
    raw `mcap` Writer with the same chunking and compression (the ceiling: no rosbag2
    bookkeeping) and rosbags' Writer in MCAP storage (a peer), as msg/s and ratios; small
-   (std_msgs/String, 20 B) and large (sensor_msgs/Image, 64 KiB) messages.
+   (std_msgs/String, 20 B) and large (sensor_msgs/Image, 64 KiB) messages. Timed in CPU
+   seconds of this process (time.process_time): on a shared machine, wall time mostly
+   measures the other processes.
 2. Recorder node over DDS: a publisher process at increasing rates for 2 s each; the highest
-   rate recorded with zero loss (written == published), and the recorder's CPU time per
-   1,000 msg/s at that rate.
+   rate recorded with zero loss (written == published) and the recorder's CPU time per
+   message at that rate, beside the same for a bare rclpy raw subscription writing straight
+   into the raw mcap Writer (the same DDS and executor, no bag bookkeeping).
 """
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
-
-from rclpy.serialization import serialize_message
-from sensor_msgs.msg import Image
-from std_msgs.msg import String
 
 from buoy_log.interfaces import DefinitionStore
 from buoy_log.metadata import TopicInfo
 from buoy_log.qos import QosProfile
+from buoy_log.reader import BagReader
 from buoy_log.writer import BagWriter, WriterOptions
+from rclpy.serialization import serialize_message
+from report import HIGHER, LOWER, report
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
 
 CASES = {'small': ('std_msgs/msg/String', serialize_message(String(data='x' * 20)), 50_000),
          'large': ('sensor_msgs/msg/Image',
                    serialize_message(Image(height=128, width=128, encoding='mono32',
                                            step=512, data=bytes(range(256)) * 256)), 3_000)}
+WRITER_REPEATS = 3   # each writer is timed this often; the best run counts (shared machine)
 
 
 def bench_ours(directory, type_name, data, count):
     definition = DefinitionStore().definition(type_name)
     writer = BagWriter(directory / 'ours', WriterOptions(fsync=False))
     writer.add_topic(TopicInfo('/t', type_name, [QosProfile()]), definition)
-    start = time.perf_counter()
+    start = time.process_time()
     for i in range(count):
         writer.write('/t', data, i)
     writer.close()
-    return count / (time.perf_counter() - start)
+    return count / (time.process_time() - start)
 
 
 def bench_mcap(directory, type_name, data, count):
@@ -47,29 +53,29 @@ def bench_mcap(directory, type_name, data, count):
     definition = DefinitionStore().definition(type_name)
     with open(directory / 'raw.mcap', 'wb') as stream:
         writer = Writer(stream, compression=CompressionType.ZSTD)
-        start = time.perf_counter()
+        start = time.process_time()
         writer.start(profile='ros2')
         schema = writer.register_schema(type_name, 'ros2msg', definition.text.encode())
         channel = writer.register_channel('/t', 'cdr', schema)
         for i in range(count):
             writer.add_message(channel, i, data, i)
         writer.finish()
-    return count / (time.perf_counter() - start)
+    return count / (time.process_time() - start)
 
 
 def bench_rosbags(directory, type_name, data, count):
     from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys import get_typestore, Stores
     typestore = get_typestore(Stores.ROS2_JAZZY)
-    start = time.perf_counter()
+    start = time.process_time()
     with Writer(directory / 'peer', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
         connection = writer.add_connection('/t', type_name, typestore=typestore)
         for i in range(count):
             writer.write(connection, i, data)
-    return count / (time.perf_counter() - start)
+    return count / (time.process_time() - start)
 
 
-PUBLISHER = r'''
+PUBLISHER = r"""
 import sys, time, rclpy
 from rclpy.qos import QoSProfile
 from std_msgs.msg import String
@@ -81,16 +87,46 @@ deadline = time.monotonic() + 20
 while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
     time.sleep(0.01)
 time.sleep(0.3)
-count, start = int(rate * seconds), time.monotonic()
-for i in range(count):
-    target = start + i / rate
-    while time.monotonic() < target:
-        pass
-    publisher.publish(String(data='x' * 20))
+print('start', flush=True)
+count, start, tick = int(rate * seconds), time.monotonic(), 0.005
+message = String(data='x' * 20)
+sent = 0
+while sent < count:                      # bursts every 5 ms: no busy wait on a shared machine
+    due = min(count, int((time.monotonic() - start) * rate) + 1)
+    while sent < due:
+        publisher.publish(message)
+        sent += 1
+    time.sleep(tick)
 publisher.wait_for_all_acked()
 print(count, flush=True)
 node.destroy_node(); rclpy.shutdown()
-'''
+"""
+
+RAW_RECORDER = r"""
+import sys, time, rclpy
+from mcap.writer import CompressionType, Writer
+from rclpy.executors import ExternalShutdownException
+from rclpy.qos import QoSProfile
+from std_msgs.msg import String
+output, definition = sys.argv[1], sys.argv[2]
+rclpy.init()
+node = rclpy.create_node('raw_recorder')
+stream = open(output, 'wb')
+writer = Writer(stream, compression=CompressionType.ZSTD)
+writer.start(profile='ros2')
+schema = writer.register_schema('std_msgs/msg/String', 'ros2msg', definition.encode())
+channel = writer.register_channel('/bench', 'cdr', schema)
+node.create_subscription(String, 'bench', lambda data: writer.add_message(
+    channel, time.time_ns(), data, time.time_ns()), QoSProfile(depth=1000), raw=True)
+try:
+    rclpy.spin(node)
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+writer.finish()
+stream.close()
+"""
+RATES = (1000, 2000, 3000, 4000, 6000, 8000, 12000, 16000)
+SECONDS = 2.0   # published per rate
 
 
 def _cpu_seconds(pid):
@@ -107,56 +143,90 @@ def _recorder():
     raise FileNotFoundError('buoy_log recorder is not installed')
 
 
-def record_at(rate, directory, seconds=2.0):
-    """(published, written, recorder CPU seconds while publishing) at one rate."""
+def buoy_log_recorder(bag):
+    """Return the recorder node's command line for one bag, and how to count what it wrote."""
+    command = [sys.executable, _recorder(), '--ros-args', '-p', f'output:={bag}',
+               '-p', 'regex:=^/bench$', '-p', 'discovery_period:=0.1']
+    return command, lambda: sum(1 for _ in BagReader(bag).messages())
+
+
+def raw_mcap_recorder(bag):
+    """Return the reference: a bare rclpy raw subscription writing into the mcap Writer."""
+    from mcap.reader import make_reader
+    path = bag.with_suffix('.mcap')
+    definition = DefinitionStore().definition('std_msgs/msg/String').text
+    command = [sys.executable, '-c', RAW_RECORDER, str(path), definition]
+
+    def written():
+        with open(path, 'rb') as stream:
+            return sum(1 for _ in make_reader(stream).iter_messages())
+    return command, written
+
+
+def record_at(recorder, rate, directory):
+    """Return (published, written, recorder CPU seconds while publishing) at one rate."""
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    bag = directory / f'rate_{int(rate)}'
-    recorder = subprocess.Popen([sys.executable, _recorder(), '--ros-args', '-p', f'output:={bag}',
-                                 '-p', 'regex:=^/bench$', '-p', 'discovery_period:=0.1'],
-                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    command, count_written = recorder(directory / f'{recorder.__name__}_{int(rate)}')
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
     try:
-        cpu_before = _cpu_seconds(recorder.pid)
-        publisher = subprocess.run([sys.executable, '-c', PUBLISHER, str(rate), str(seconds)],
-                                   env=env, capture_output=True, text=True, timeout=60)
-        cpu = _cpu_seconds(recorder.pid) - cpu_before
-        published = int(publisher.stdout.split()[-1])
+        publisher = subprocess.Popen([sys.executable, '-c', PUBLISHER, str(rate), str(SECONDS)],
+                                     env=env, stdout=subprocess.PIPE, text=True)
+        if publisher.stdout.readline().strip() != 'start':
+            raise RuntimeError('the publisher did not start')
+        cpu_before = _cpu_seconds(process.pid)
+        published = int(publisher.stdout.readline())
+        cpu = _cpu_seconds(process.pid) - cpu_before
+        publisher.wait(timeout=30)
         time.sleep(0.5)
     finally:
-        recorder.send_signal(signal.SIGINT)
-        recorder.wait(timeout=30)
-    from buoy_log.reader import BagReader
-    written = sum(1 for _ in BagReader(bag).messages())
-    return published, written, cpu
+        process.send_signal(signal.SIGINT)
+        process.wait(timeout=30)
+    return published, count_written(), cpu
+
+
+def lossless_rate(recorder, directory):
+    """Highest rate of RATES recorded with zero loss (0 if none), and the CPU per message."""
+    best, cpu_per_message = 0, float('nan')
+    for rate in RATES:
+        published, written, cpu = record_at(recorder, rate, directory)
+        print(f'    {recorder.__name__} at {rate} msg/s: published {published}, written '
+              f'{written}, CPU {cpu / SECONDS * 100:.0f} % of a core', flush=True)
+        if written != published:
+            break
+        best, cpu_per_message = rate, cpu / published
+    return best, cpu_per_message
 
 
 def main():
+    """Report the writer's and the recorder node's throughput beside their references."""
     with tempfile.TemporaryDirectory() as temporary:
         root = Path(temporary)
-        print('bag writer, in process (msg/s; ratio = buoy_log / other)')
         for name, (type_name, data, count) in CASES.items():
-            rates = {}
-            for label, bench in (('buoy_log', bench_ours), ('mcap', bench_mcap),
-                                 ('rosbags', bench_rosbags)):
-                case_dir = root / f'{name}_{label}'
-                case_dir.mkdir()
-                rates[label] = bench(case_dir, type_name, data, count)
-            print(f'  {name:5} ({len(data):6d} B): buoy_log {rates["buoy_log"]:9.0f}  '
-                  f'mcap (ceiling) {rates["mcap"]:9.0f}  rosbags (peer) {rates["rosbags"]:9.0f}  '
-                  f'ratio vs mcap {rates["buoy_log"] / rates["mcap"]:.2f}  '
-                  f'vs rosbags {rates["buoy_log"] / rates["rosbags"]:.2f}')
-        print('recorder node over DDS (std_msgs/String, 2 s per rate)')
-        best = None
-        for rate in (500, 1000, 2000, 4000):
-            published, written, cpu = record_at(rate, root)
-            lossless = written == published
-            print(f'  {rate:5d} msg/s: published {published}, written {written}, '
-                  f'{"zero loss" if lossless else "LOSS"}, recorder CPU '
-                  f'{cpu / 2.0 * 100:.0f} % of a core = {cpu / 2.0 / (rate / 1000):.3f} '
-                  f'core-s per s per 1,000 msg/s')
-            if not lossless:
-                break
-            best = rate
-        print(f'  highest rate recorded with zero loss: {best} msg/s')
+            rates = {'buoy_log': [], 'mcap': [], 'rosbags': []}
+            for attempt in range(WRITER_REPEATS):     # interleaved: they share the load
+                for label, bench in (('buoy_log', bench_ours), ('mcap', bench_mcap),
+                                     ('rosbags', bench_rosbags)):
+                    case_dir = root / f'{name}_{label}_{attempt}'
+                    case_dir.mkdir()
+                    rates[label].append(bench(case_dir, type_name, data, count))
+            best = {label: max(values) for label, values in rates.items()}
+            note = f'{count} messages of {len(data)} B, zstd chunks, best of {WRITER_REPEATS}'
+            report('recorder', f'BagWriter, {name} messages', best['buoy_log'], 'msg/s',
+                   'raw mcap Writer (ceiling)', best['mcap'], HIGHER, goal='ratio >= 0.9',
+                   note=note)
+            report('recorder', f'BagWriter, {name} messages (peer)', best['buoy_log'], 'msg/s',
+                   'rosbags Writer, MCAP storage', best['rosbags'], HIGHER, note=note)
+        print(f'recorder over DDS (std_msgs/String, {SECONDS:.0f} s per rate of {RATES})',
+              flush=True)
+        node_rate, node_cpu = lossless_rate(buoy_log_recorder, root)
+        raw_rate, raw_cpu = lossless_rate(raw_mcap_recorder, root)
+        report('recorder', 'recorder node, highest lossless rate', node_rate, 'msg/s',
+               'bare rclpy raw subscription + mcap Writer', raw_rate, HIGHER,
+               goal='ratio >= 0.9')
+        report('recorder', 'recorder node, CPU per message at its highest lossless rate',
+               node_cpu * 1e6, 'us', 'bare rclpy raw subscription + mcap Writer',
+               raw_cpu * 1e6, LOWER)
 
 
 if __name__ == '__main__':

@@ -1,12 +1,28 @@
-"""Every console script of every package is installed where ``ros2 run`` finds it, and ``./buoy run`` starts it."""
+"""
+Every console script of every package is installed where ``ros2 run`` finds it.
+
+And ``./buoy run`` starts it.
+"""
+
 import ast
+import functools
 import os
 import pathlib
+import subprocess
+import sys
 
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
-COMMAND_LINE_TOOLS = {('buoy_sim', 'sweep'), ('buoy_log', 'bag'), ('buoy_log', 'player'), ('buoy_bringup', 'up')}
+COMMAND_LINE_TOOLS = {
+    ('buoy_sim', 'sweep'),
+    ('buoy_log', 'bag'),
+    ('buoy_log', 'player'),
+    ('buoy_bringup', 'up'),
+    ('buoy_bringup', 'replay'),
+    ('buoy_bringup', 'scenarios'),
+    ('buoy_control', 'mission_cli'),
+}
 
 
 def console_scripts():
@@ -15,7 +31,12 @@ def console_scripts():
     for setup in sorted(REPO.glob('src/*/setup.py')):
         tree = ast.parse(setup.read_text())
         for node in ast.walk(tree):
-            if isinstance(node, ast.Constant) and isinstance(node.value, str) and ' = ' in node.value and ':' in node.value:
+            if (
+                isinstance(node, ast.Constant)
+                and isinstance(node.value, str)
+                and ' = ' in node.value
+                and ':' in node.value
+            ):
                 found.append((setup.parent.name, node.value.split(' = ')[0].strip()))
     return found
 
@@ -33,18 +54,43 @@ def test_installed_where_ros2_run_looks(package, executable):
     assert path.is_file() and os.access(path, os.X_OK), path
 
 
+@functools.cache
+def environment_of(interpreter):
+    """Return sys.prefix of ``interpreter`` (a venv's directory; /usr for the system's)."""
+    return subprocess.run([interpreter, '-c', 'import sys; print(sys.prefix)'],
+                          capture_output=True, text=True, check=True, timeout=60).stdout.strip()
+
+
+@pytest.mark.parametrize('package, executable', SCRIPTS)
+def test_the_shebang_names_this_environments_python(package, executable):
+    # colcon writes its own interpreter into the scripts: a system colcon's /usr/bin/python3
+    # would start the nodes without the environment's libraries.
+    path = REPO / 'ros2_ws/install' / package / 'lib' / package / executable
+    shebang = path.read_text().splitlines()[0]
+    assert shebang.startswith('#!'), f'{path}: no shebang'
+    interpreter = shebang[2:].split()[0]
+    assert os.path.realpath(environment_of(interpreter)) == os.path.realpath(sys.prefix), shebang
+
+
 @pytest.mark.parametrize('package, executable', sorted(COMMAND_LINE_TOOLS))
 def test_buoy_run_starts_a_command_line_tool(package, executable, processes):
-    tool = processes.start([str(REPO / 'buoy'), 'run', package, executable, '--help'], name=executable)
-    assert tool.wait(timeout=60) == 0, processes.output(tool)
+    tool = processes.start(
+        [str(REPO / 'buoy'), 'run', package, executable, '--help'], name=executable
+    )
+    assert processes.exit_status(tool, 60) == 0, processes.output(tool)
     assert 'usage:' in processes.output(tool)
 
 
-@pytest.mark.parametrize('package, executable', [s for s in SCRIPTS if s not in COMMAND_LINE_TOOLS])
+@pytest.mark.parametrize(
+    'package, executable', [s for s in SCRIPTS if s not in COMMAND_LINE_TOOLS]
+)
 def test_buoy_run_starts_a_node(package, executable, processes, ros_node, wait_until, tmp_path):
     probe = f'probe_{executable}'
-    node = processes.start([str(REPO / 'buoy'), 'run', package, executable, '--ros-args', '-r', f'__node:={probe}'],
-                           name=executable, cwd=tmp_path)
+    node = processes.start(
+        [str(REPO / 'buoy'), 'run', package, executable, '--ros-args', '-r', f'__node:={probe}'],
+        name=executable,
+        cwd=tmp_path,
+    )
     assert wait_until(lambda: probe in ros_node.get_node_names() or node.poll() is not None,
                       timeout=30, spin=ros_node) and node.poll() is None, processes.output(node)
     assert processes.stop(node) == 0, processes.output(node)
@@ -52,5 +98,5 @@ def test_buoy_run_starts_a_node(package, executable, processes, ros_node, wait_u
 
 def test_buoy_run_names_a_missing_executable(processes):
     tool = processes.start([str(REPO / 'buoy'), 'run', 'buoy_sim', 'no_such_tool'], name='missing')
-    assert tool.wait(timeout=60) != 0
+    assert processes.exit_status(tool, 60) != 0
     assert "no executable 'no_such_tool' in package 'buoy_sim'" in processes.output(tool)

@@ -4,15 +4,11 @@ import sys
 from buoy_msgs.msg import WingState
 from buoy_msgs.srv import StartMission
 
-PEER = r'''
-import rclpy
-from rclpy.executors import ExternalShutdownException
+PEER = r"""
 from buoy_msgs.msg import WingState
 from buoy_msgs.srv import StartMission
-
-rclpy.init()
-node = rclpy.create_node('interface_peer')
-publisher = node.create_publisher(WingState, 'wing/state', 10)
+from buoy_runtime.node import main
+import rclpy
 
 
 def start(request, response):
@@ -22,26 +18,24 @@ def start(request, response):
     return response
 
 
-node.create_service(StartMission, 'mission/start', start)
+def make_node():
+    node = rclpy.create_node('interface_peer')
+    publisher = node.create_publisher(WingState, 'wing/state', 10)
+
+    def tick():
+        message = WingState(angle=0.5, target=0.75, moving=True, torque_enabled=True,
+                            hardware_error=WingState.HW_ERROR_OVERLOAD)
+        message.header.stamp = node.get_clock().now().to_msg()
+        message.header.frame_id = 'wing_link'
+        publisher.publish(message)
+
+    node.create_service(StartMission, 'mission/start', start)
+    node.create_timer(0.05, tick)
+    return node
 
 
-def tick():
-    message = WingState(angle=0.5, target=0.75, moving=True, torque_enabled=True,
-                        hardware_error=WingState.HW_ERROR_OVERLOAD)
-    message.header.stamp = node.get_clock().now().to_msg()
-    message.header.frame_id = 'wing_link'
-    publisher.publish(message)
-
-
-node.create_timer(0.05, tick)
-try:
-    rclpy.spin(node)
-except (KeyboardInterrupt, ExternalShutdownException):
-    pass
-finally:
-    node.destroy_node()
-    rclpy.try_shutdown()
-'''
+main(make_node, 'interface_peer')   # the project's one node runtime: a clean stop on SIGINT
+"""
 
 
 def test_custom_message_and_service_cross_processes(processes, ros_node, wait_until):
@@ -50,7 +44,12 @@ def test_custom_message_and_service_cross_processes(processes, ros_node, wait_un
     ros_node.create_subscription(WingState, 'wing/state', received.append, 10)
     assert wait_until(lambda: received, timeout=20, spin=ros_node), processes.output(peer)
     state = received[-1]
-    assert (state.angle, state.target, state.moving, state.torque_enabled) == (0.5, 0.75, True, True)
+    assert (state.angle, state.target, state.moving, state.torque_enabled) == (
+        0.5,
+        0.75,
+        True,
+        True,
+    )
     assert state.hardware_error == WingState.HW_ERROR_OVERLOAD == 32
     assert state.header.frame_id == 'wing_link' and state.header.stamp.sec > 0
 

@@ -7,6 +7,14 @@
   <maintainer email="buoy-dev@example.com">Buoy developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>buoy_msgs</exec_depend>
+  <exec_depend>buoy_runtime</exec_depend>
   <exec_depend>buoy_sim</exec_depend>
   <exec_depend>buoy_drivers</exec_depend>
   <exec_depend>buoy_control</exec_depend>
@@ -14,6 +22,8 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -1,4 +1,9 @@
-"""Install buoy_bringup: Node graphs, launch files, configuration and the buoy command-line tool."""
+"""
+Install buoy_bringup: Node graphs, launch files.
+
+Configuration and the buoy command-line tool.
+"""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -13,8 +18,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
         ('share/' + PACKAGE + '/graphs', glob('graphs/*')),
-        ('share/' + PACKAGE + '/launch', glob('launch/*')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
         ('share/' + PACKAGE + '/config', glob('config/*')),
+        ('share/' + PACKAGE + '/scenarios', glob('scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -24,7 +30,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'replay = buoy_bringup.replay:main',
             'up = buoy_bringup.launcher:main',
+            'scenarios = buoy_bringup.scenario_runner:main',
         ],
     },
 )

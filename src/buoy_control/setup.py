@@ -1,4 +1,6 @@
-"""Install buoy_control: Mission state machine of the buoy (Argo and Glider modes) and its controllers."""
+"""Install buoy_control: the mission state machine, its controllers and the safety supervisor."""
+
+import glob
 
 from setuptools import find_packages, setup
 
@@ -11,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
-
+        ('share/' + PACKAGE + '/missions', glob.glob('missions/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -21,7 +23,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-
+            'mission = buoy_control.mission_node:main',
+            'mission_cli = buoy_control.cli:main',
+            'safety = buoy_control.safety_node:main',
         ],
     },
 )

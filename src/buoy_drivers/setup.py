@@ -1,4 +1,9 @@
-"""Install buoy_drivers: Serial drivers of the buoy: depth, IMU, hull sensor, wing servo and ballast pump."""
+"""
+Install buoy_drivers: Serial drivers of the buoy: depth, IMU, hull sensor.
+
+Wing servo and ballast pump.
+"""
+
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -18,7 +23,8 @@ setup(
     zip_safe=True,
     maintainer='Buoy developers',
     maintainer_email='buoy-dev@example.com',
-    description='Serial drivers of the buoy: depth, IMU, hull sensor, wing servo and ballast pump.',
+    description=('Serial drivers of the buoy: depth, IMU, hull sensor, wing servo '
+                 'and ballast pump.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
@@ -27,6 +33,6 @@ setup(
             'hull_driver = buoy_drivers.hull_driver:main',
             'wing_driver = buoy_drivers.wing_driver:main',
             'ballast_driver = buoy_drivers.ballast_driver:main',
-        ],
+        ]
     },
 )

@@ -7,6 +7,7 @@
   <maintainer email="buoy-dev@example.com">Buoy developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>buoy_runtime</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
@@ -17,11 +18,14 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <!-- mcap, mcap-ros2-support (and rosbags for the tests) come from PyPI: requirements/python.txt -->
+  <!-- a pip key: mcap-ros2-support requires mcap, which brings zstandard and lz4 -->
+  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>sensor_msgs</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -11,7 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
-
+        ('share/' + PACKAGE + '/config', ['config/foxglove_mission_layout.json']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

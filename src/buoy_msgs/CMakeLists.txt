@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/MissionEvent.msg"
   "msg/MissionState.msg"
   "msg/PlantState.msg"
+  "msg/SafetyStatus.msg"
   "msg/WingCommand.msg"
   "msg/WingState.msg"
   "srv/AbortMission.srv"

@@ -23,7 +23,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sweep = buoy_sim.sweep:main',
-            'device_emulators = buoy_sim.emulator_node:main',
+            'device_emulators = buoy_sim.device_emulators:main',
             'plant = buoy_sim.plant_node:main',
         ],
     },

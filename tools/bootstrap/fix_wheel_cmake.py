@@ -1,4 +1,5 @@
-"""Point the ROS 2 wheels' exported CMake targets at this machine's Python and numpy.
+"""
+Point the ROS 2 wheels' exported CMake targets at this machine's Python and numpy.
 
 The wheels were built in a manylinux container, so their
 ``export_*__rosidl_generator_pyExport.cmake`` files name include directories under
@@ -13,7 +14,9 @@ import sysconfig
 import numpy
 
 BUILD_PYTHON_INCLUDE = re.compile(r'/opt/python/cp3\d+-cp3\d+/include/python3\.\d+')
-BUILD_NUMPY_INCLUDE = re.compile(r'/opt/python/cp3\d+-cp3\d+/lib/python3\.\d+/site-packages/numpy/_core/include')
+BUILD_NUMPY_INCLUDE = re.compile(
+    r'/opt/python/cp3\d+-cp3\d+/lib/python3\.\d+/site-packages/numpy/_core/include'
+)
 
 
 def fix_exports(prefix: pathlib.Path) -> int:

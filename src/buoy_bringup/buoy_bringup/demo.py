@@ -1,16 +1,22 @@
-"""``./buoy demo``: the simulated buoy, end to end, with everything it produced listed at the end.
+"""
+``./buoy demo``: the default mission flown by the whole simulated vehicle, then its summary.
 
-The sim graph runs the simulated plant (the dynamics, stepped in real time, flying the
-wing angle and ballast volume of the emulated servo and pump and feeding the emulated depth
-transmitter and IMU), the five drivers talking to those devices byte for byte as to the
-real ones, and the recorder. The mission node is not part of it: a short script plays its
-part, diving and climbing in Glider mode and climbing in Argo mode, unplugs the IMU and
-plugs it back, and watches /diagnostics. Then the bag is summarised and plotted (the
-plant's X-Z trajectory and velocities among the figures), and the dynamics model sweeps
-the paper's wing angles.
+The sim graph runs the simulated plant (the dynamics on simulation time, --speed times faster
+than real time, feeding the emulated sensors and flying the emulated servo and pump), the five
+drivers talking to those devices byte for byte as to the real ones, the mission node, the
+safety supervisor and the recorder, every node on the plant's /clock. The demo sends the
+mission (an Argo profile, a switch to Glider mode, three yos, a switch back and an Argo ascent
+unless --mission names another), shows its progress until it completes or aborts, then
+summarises the bag (phases, depth, distance, glide angles beside the dynamics model's steady
+glide, aborts, driver faults) and plots it.
+
+Everything goes into ``runs/<date>-<time>/`` (``runs/latest`` links to it): ``bag/``,
+``plots/``, ``summary.json`` (the keys of :mod:`buoy_log.summary`, plus ``speed``,
+``wall_time`` and, per yo, ``model_glide_angle_deg``) and ``graph.yaml``.
 """
 import argparse
 import datetime
+import json
 import math
 import os
 import pathlib
@@ -19,71 +25,151 @@ import subprocess
 import sys
 import time
 
+from ament_index_python.packages import get_package_share_directory
+from buoy_bringup.graph import resolve_graph_path
+from buoy_bringup.replay import node_inputs
+from buoy_control.mission import load_mission_file, MissionError
+from buoy_control.plan import make_plan, Physics
+from buoy_control.sensors import VELOCITY_WINDOW
+from buoy_log.reader import BagReader
+from buoy_log.summary import format_summary, summarize
+from buoy_msgs.msg import MissionState
+from buoy_msgs.srv import StartMission
+from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
-from buoy_msgs.msg import BallastCommand, WingCommand
-from buoy_msgs.srv import InjectFault
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import ExternalShutdownException
+from rclpy.parameter import Parameter
+import yaml
 
-SEA_WATER_DENSITY = 1025.0
-LEVEL_NAMES = {DiagnosticStatus.OK: 'OK', DiagnosticStatus.WARN: 'WARN', DiagnosticStatus.ERROR: 'ERROR',
-               DiagnosticStatus.STALE: 'STALE'}
-
-
-def script_steps():
-    """(time s, what, action) of the scripted session; actions take the demo's ROS handles."""
-    def wing(degrees):
-        return lambda ros: ros.wing.publish(WingCommand(angle=math.radians(degrees), max_rate=math.radians(30)))
-
-    def ballast(m0_kg):
-        return lambda ros: ros.ballast.publish(BallastCommand(target_volume=m0_kg / SEA_WATER_DENSITY))
-
-    def fault(device, kind, duration):
-        return lambda ros: ros.faults.call_async(InjectFault.Request(device=device, fault=kind, duration=duration))
-
-    # The pump moves about 10 mL/s, so 0.12 kg of m0 (117 mL) takes 12 s to fill and a
-    # reversal twice that; the script dives to about 3 m of the 10 m tank and is back at
-    # the surface within the minute.
-    return [
-        (2.0, 'Glider mode, diving: wings at +30 deg, ballast heavy (m0 +0.12 kg)', [wing(30), ballast(0.12)]),
-        (14.0, 'IMU unplugged for 2 s: the driver reports it and reconnects', [fault('imu', 'unplug', 2.0)]),
-        (20.0, 'Glider mode, climbing: wings at -30 deg, ballast light (m0 -0.12 kg)', [wing(-30), ballast(-0.12)]),
-        (34.0, 'an out-of-range wing command (120 deg) is refused by the driver', [wing(120)]),
-        (40.0, 'Argo mode, climbing: wings edge-on (90 deg), m0 -0.12 kg', [wing(90), ballast(-0.12)]),
-    ]
+DEFAULT_MISSION = 'tank_demo.yaml'
+DEFAULT_SPEED = 3.0            # simulation seconds per wall second (the 2-core limit is near 3.4)
+PROGRESS_PERIOD = 2.0          # wall s between progress lines
+START_TIMEOUT = 60.0           # wall s for the graph to come up and accept the mission
+OVERTIME_FACTOR = 2.0          # the demo gives up at this multiple of the plan's duration
+RECORD_MARGIN = 3.0            # simulation s recorded after the mission ends
+SURFACE_DEPTH = 0.3            # m: after an abort the demo waits for the buoy to come up to here
+EMERGENCY_ASCENT_LIMIT = 300.0  # simulation s the demo waits for an aborted buoy to surface
+FINAL_PHASES = (MissionState.PHASE_COMPLETE, MissionState.PHASE_ABORT)
+PHASE_NAMES = {value: name.lower().replace('_', ' ') for name, value in vars(MissionState).items()
+               if name.startswith('PHASE_')}
 
 
 class DemoNode:
-    """The demo's ROS side: command publishers, the fault client, and a /diagnostics tally."""
+    """The demo's ROS side: the start client and the latest mission state."""
 
     def __init__(self):
-        self.node = rclpy.create_node('demo_script')
-        self.wing = self.node.create_publisher(WingCommand, 'wing/command', 10)
-        self.ballast = self.node.create_publisher(BallastCommand, 'ballast/command', 10)
-        self.faults = self.node.create_client(InjectFault, 'inject_fault')
-        self.levels = {}       # status name -> {level name: count}
-        self.latest = {}       # node name -> latest level
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
+        self.node = rclpy.create_node('demo', parameter_overrides=[
+            Parameter('use_sim_time', value=True)])
+        self.start_client = self.node.create_client(StartMission, 'mission/start')
+        self.state = None
+        self.recorded = {}
+        self.node.create_subscription(MissionState, 'mission/state', self._on_state, 10)
+        self.node.create_subscription(DiagnosticArray, 'recorder/counts', self._on_counts, 10)
 
-    def _on_diagnostics(self, message):
-        for status in message.status:
-            self.latest[status.name.split(':')[0]] = status.level
-            tally = self.levels.setdefault(status.name, {})
-            level = LEVEL_NAMES.get(status.level, repr(status.level))
-            tally[level] = tally.get(level, 0) + 1
+    def _on_state(self, message):
+        self.state = message
 
-    def wait_for_drivers(self, timeout):
-        """Spin until the wing and ballast drivers report OK (commands sent earlier could be lost)."""
-        deadline = time.monotonic() + timeout
-        ready = lambda: all(self.latest.get(name) == DiagnosticStatus.OK for name in ('wing_driver', 'ballast_driver'))  # noqa: E731
-        while time.monotonic() < deadline and not (ready() and self.wing.get_subscription_count()
-                                                   and self.ballast.get_subscription_count()):
-            self.spin_for(0.1)
+    def _on_counts(self, message):
+        self.recorded = {
+            status.name: int(next(v.value for v in status.values if v.key == 'written'))
+            for status in message.status}
 
-    def spin_for(self, seconds):
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            rclpy.spin_once(self.node, timeout_sec=min(0.05, max(0.0, deadline - time.monotonic())))
+    def recording_inputs(self):
+        """Whether the bag holds every topic the mission and safety nodes take from the drivers."""
+        inputs = node_inputs(self.node, ('mission', 'safety'))
+        return bool(inputs) and all(self.recorded.get(topic, 0) > 0 for topic in inputs)
+
+    def sim_time(self) -> float:
+        """Return the plant's simulation time (s), which this node's clock follows."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def spin_once(self, graph):
+        """Spin a little; SystemExit if the graph stopped."""
+        if graph.poll() is not None:
+            raise SystemExit(f'demo: the sim graph stopped early (status {graph.returncode})')
+        rclpy.spin_once(self.node, timeout_sec=0.05)
+
+    def start(self, mission_file, graph):
+        """Send the mission once the mission node answers; SystemExit if it refuses it."""
+        deadline = time.monotonic() + START_TIMEOUT
+        while not self.start_client.service_is_ready():
+            if time.monotonic() > deadline:
+                raise SystemExit('demo: the mission node did not come up within '
+                                 f'{START_TIMEOUT:g} s (see runs/ros_log)')
+            self.spin_once(graph)
+        # The bag must hold what the mission node knew at the start, for `./buoy replay`:
+        # every sensor, and a velocity window of depth readings.
+        while not self.recording_inputs():
+            if time.monotonic() > deadline:
+                raise SystemExit('demo: the recorder did not record the sensors within '
+                                 f'{START_TIMEOUT:g} s (see runs/ros_log)')
+            self.spin_once(graph)
+        self.spin_until(graph, self.sim_time() + VELOCITY_WINDOW)
+        future = self.start_client.call_async(StartMission.Request(mission_file=str(mission_file)))
+        while not future.done():
+            if time.monotonic() > deadline:
+                raise SystemExit('demo: the mission node did not answer the start request')
+            self.spin_once(graph)
+        reply = future.result()
+        if not reply.success:
+            raise SystemExit(f'demo: the mission was refused: {reply.message}')
+        print(f'[demo] mission {reply.mission_name} accepted: {reply.message}', flush=True)
+
+    def fly(self, graph, sim_limit):
+        """Print progress until the mission completes or aborts (or ``sim_limit`` s pass)."""
+        started = self.sim_time()
+        next_line = 0.0
+        while self.state is None or self.state.phase not in FINAL_PHASES:
+            self.spin_once(graph)
+            if time.monotonic() >= next_line and self.state is not None:
+                next_line = time.monotonic() + PROGRESS_PERIOD
+                print(f'[demo] t={self.sim_time() - started:7.1f} s  '
+                      f'{PHASE_NAMES.get(self.state.phase, self.state.phase):<16} '
+                      f'depth {self.state.depth:5.2f} m  segment {self.state.segment_index + 1}/'
+                      f'{self.state.segment_count}', flush=True)
+            if self.sim_time() - started > sim_limit:
+                print(f'[demo] the mission has not ended after {sim_limit:.0f} s of simulation '
+                      'time: stopping', flush=True)
+                return
+        print(f'[demo] t={self.sim_time() - started:7.1f} s  mission '
+              f'{PHASE_NAMES[self.state.phase]}'
+              + (f': {self.state.abort_reason}' if self.state.abort_reason else ''), flush=True)
+        if self.state.phase == MissionState.PHASE_ABORT:
+            print('[demo] emergency ascent: waiting for the buoy to surface', flush=True)
+            self.spin_until(graph, self.sim_time() + EMERGENCY_ASCENT_LIMIT,
+                            lambda: self.state.depth < SURFACE_DEPTH)
+            print(f'[demo] t={self.sim_time() - started:7.1f} s  depth {self.state.depth:.2f} m',
+                  flush=True)
+        self.spin_until(graph, self.sim_time() + RECORD_MARGIN)
+
+    def spin_until(self, graph, sim_time, condition=lambda: False):
+        """Spin until ``condition()`` holds or the simulation clock reaches ``sim_time`` (s)."""
+        while self.sim_time() < sim_time and not condition():
+            self.spin_once(graph)
+
+
+def graph_at_speed(out, speed) -> pathlib.Path:
+    """Write the sim graph with the plant at ``speed`` into the run's directory."""
+    document = yaml.safe_load(resolve_graph_path('sim').read_text())
+    plant = next(node for node in document['nodes'] if node['name'] == 'plant')
+    plant['parameters'].append({'speed': float(speed)})
+    path = out / 'graph.yaml'
+    path.write_text(yaml.safe_dump(document, sort_keys=False))
+    return path
+
+
+def model_glide_angles(mission, physics) -> list:
+    """Return the dynamics model's steady glide angle (deg) of every yo, in order."""
+    angles = []
+    for segment in mission.segments:
+        if segment.kind != 'glide':
+            continue
+        values = segment.values
+        dive = physics.dynamics.steady_glide(values.wing_angle, values.dive_buoyancy)
+        climb = physics.dynamics.steady_glide(-values.wing_angle, -values.climb_buoyancy)
+        mean = 0.5 * (abs(dive.glide_angle) + abs(climb.glide_angle))
+        angles += [round(math.degrees(mean), 2)] * int(values.yos)
+    return angles
 
 
 def run(what, package, executable, *args):
@@ -95,35 +181,63 @@ def run(what, package, executable, *args):
         raise SystemExit(f'demo: {what} failed (exit {result.returncode})')
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog='./buoy demo', description=__doc__.split('\n\n')[0])
-    parser.add_argument('--duration', type=float, default=60.0, help='seconds the simulated graph runs (default 60)')
-    parser.add_argument('--out', help='output directory (default runs/demo-<date>-<time>)')
-    args = parser.parse_args(argv)
-    if args.duration < 5:
-        parser.error('--duration must be at least 5 s')
-    repo = pathlib.Path(os.environ['BUOY_REPO'])
-    out = pathlib.Path(args.out or repo / 'runs' / datetime.datetime.now().strftime('demo-%Y%m%d-%H%M%S')).resolve()
+def run_directory(repo, requested) -> pathlib.Path:
+    """Make the run's output directory; a default one (not ``--out``) becomes ``runs/latest``."""
+    runs = repo / 'runs'
+    out = pathlib.Path(requested or runs / datetime.datetime.now().strftime('%Y%m%d-%H%M%S'))
+    out = out.resolve()
     if out.exists():
-        parser.error(f'{out} exists: choose another --out')
+        raise SystemExit(f'demo: {out} exists: choose another --out')
     out.mkdir(parents=True)
-    print(__doc__.split('\n\n')[1].replace('\n', ' '), '\n', flush=True)
-    os.environ.update(BUOY_DEVICE_DIR=str(out / 'devices'), BUOY_BAG=str(out / 'bag'))
+    if requested:
+        return out
+    latest = runs / 'latest'
+    if latest.is_symlink() or not latest.exists():
+        latest.unlink(missing_ok=True)
+        latest.symlink_to(out)
+    return out
 
-    graph = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.launcher', 'sim'], env=os.environ.copy())
+
+def parse_args(argv):
+    """Parse the command line of ``./buoy demo``."""
+    parser = argparse.ArgumentParser(prog='./buoy demo', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--mission', metavar='FILE',
+                        help=f"mission file (default: buoy_control's {DEFAULT_MISSION})")
+    parser.add_argument('--speed', type=float, default=DEFAULT_SPEED,
+                        help='simulation seconds per wall second (default %(default)g)')
+    parser.add_argument('--out', help='output directory (default runs/<date>-<time>, which '
+                        'runs/latest then links to)')
+    args = parser.parse_args(argv)
+    if not 0.1 <= args.speed <= 100.0:
+        parser.error(f'--speed must be 0.1..100, got {args.speed:g}')
+    return args
+
+
+def main(argv=None) -> int:
+    """Fly the mission on the sim graph, then summarise and plot its bag."""
+    args = parse_args(argv)
+    mission_file = pathlib.Path(args.mission or pathlib.Path(
+        get_package_share_directory('buoy_control')) / 'missions' / DEFAULT_MISSION).resolve()
+    physics = Physics()
+    try:
+        mission = load_mission_file(str(mission_file), physics)
+    except MissionError as error:
+        raise SystemExit(f'demo: {error}')
+    plan = make_plan(mission, physics)
+    out = run_directory(pathlib.Path(os.environ['BUOY_REPO']), args.out)
+    print(__doc__.split('\n\n')[1].replace('\n', ' '), '\n', flush=True)
+    print(f'[demo] mission {mission.name} from {mission_file}: about {plan.duration:.0f} s of '
+          f'simulation time, {plan.duration / args.speed:.0f} s of wall time at {args.speed:g}x',
+          flush=True)
+    os.environ.update(BUOY_DEVICE_DIR=str(out / 'devices'), BUOY_BAG=str(out / 'bag'))
+    graph = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.launcher',
+                              str(graph_at_speed(out, args.speed))], env=os.environ.copy())
+    wall_start = time.monotonic()
     rclpy.init()
     demo = DemoNode()
     try:
-        demo.wait_for_drivers(timeout=30.0)
-        started = time.monotonic()
-        for at, what, actions in script_steps():
-            if at >= args.duration:
-                break
-            demo.spin_for(at - (time.monotonic() - started))
-            print(f'[demo] t={at:4.0f} s  {what}', flush=True)
-            for action in actions:
-                action(demo)
-        demo.spin_for(args.duration - (time.monotonic() - started))
+        demo.start(mission_file, graph)
+        demo.fly(graph, OVERTIME_FACTOR * plan.duration)
     except (KeyboardInterrupt, ExternalShutdownException):
         print('[demo] interrupted: stopping the graph', flush=True)
     finally:
@@ -131,21 +245,27 @@ def main(argv=None) -> int:
         rclpy.try_shutdown()
         graph.send_signal(signal.SIGINT)
         graph_status = graph.wait()
+    wall_time = time.monotonic() - wall_start
     if graph_status != 0:
         raise SystemExit(f'demo: the sim graph exited with status {graph_status}')
 
-    print('\n--- /diagnostics seen during the run (status: level counts)')
-    for name, tally in sorted(demo.levels.items()):
-        print(f'  {name}: ' + ', '.join(f'{level} {count}' for level, count in sorted(tally.items())))
+    reader = BagReader(out / 'bag')
+    summary = summarize(reader)
+    angles = model_glide_angles(mission, physics)
+    for yo, angle in zip(summary['yos'], angles):
+        yo['model_glide_angle_deg'] = angle
+    summary.update(speed=args.speed, wall_time=round(wall_time, 1))
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     run('what was recorded', 'buoy_log', 'bag', 'info', str(out / 'bag'))
-    run('figures of the run', 'buoy_log', 'bag', 'plot', str(out / 'bag'), '--out', str(out / 'plots'))
-    run("the dynamics model over the paper's wing angles", 'buoy_sim', 'sweep', '--alpha-w', '10', '20', '30', '40',
-        '50', '90', '--m0', '0.3', '--json', str(out / 'sweep.json'), '--plots', str(out / 'sweep'))
-    print(f'\ndemo: done. Everything is in {out}:')
+    run('figures of the run', 'buoy_log', 'bag', 'plot', str(out / 'bag'),
+        '--out', str(out / 'plots'))
+    print(f'\n--- the mission, from its bag ({wall_time:.0f} s of wall time)\n')
+    print(format_summary(summary, angles))
+    print(f'\ndemo: done. Everything is in {out}' + (':' if args.out else ' (runs/latest):'))
     for path in sorted(out.rglob('*')):
         if path.is_file() and 'devices' not in path.parts:
             print(f'  {path.relative_to(out)}')
-    return 0
+    return 0 if summary['final_phase'] == 'complete' else 1
 
 
 if __name__ == '__main__':

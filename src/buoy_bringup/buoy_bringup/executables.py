@@ -1,4 +1,5 @@
-"""Find installed executables the way ``ros2 run`` does, and run one.
+"""
+Find installed executables the way ``ros2 run`` does, and run one.
 
 ``ros2 run PKG EXE`` looks in the ament index for the prefix that installed PKG and runs
 ``<prefix>/lib/PKG/EXE``. Run as ``python -m buoy_bringup.executables PKG EXE [ARGS]``.
@@ -7,6 +8,8 @@ import os
 import pathlib
 import sys
 
+from ament_index_python.packages import get_package_prefix, PackageNotFoundError
+
 
 class ExecutableNotFound(LookupError):
     """The package or its executable is not installed."""
@@ -14,10 +17,13 @@ class ExecutableNotFound(LookupError):
 
 def package_prefix(package: str) -> pathlib.Path:
     """Return the install prefix that registered ``package`` in the ament index."""
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if prefix and (pathlib.Path(prefix) / 'share/ament_index/resource_index/packages' / package).is_file():
-            return pathlib.Path(prefix)
-    raise ExecutableNotFound(f"package '{package}' is not in the ament index (AMENT_PREFIX_PATH); is the workspace built and sourced?")
+    try:
+        return pathlib.Path(get_package_prefix(package))
+    except PackageNotFoundError:
+        raise ExecutableNotFound(
+            f"package '{package}' is not in the ament index (AMENT_PREFIX_PATH); "
+            'is the workspace built and sourced?'
+        ) from None
 
 
 def find_executable(package: str, executable: str) -> pathlib.Path:
@@ -25,7 +31,9 @@ def find_executable(package: str, executable: str) -> pathlib.Path:
     lib = package_prefix(package) / 'lib' / package
     path = lib / executable
     if not (path.is_file() and os.access(path, os.X_OK)):
-        available = sorted(p.name for p in lib.iterdir() if os.access(p, os.X_OK)) if lib.is_dir() else []
+        available = (
+            sorted(p.name for p in lib.iterdir() if os.access(p, os.X_OK)) if lib.is_dir() else []
+        )
         raise ExecutableNotFound(
             f"no executable '{executable}' in package '{package}'"
             + (f" (it has: {', '.join(available)})" if available else ' (it installs none)'))
@@ -33,6 +41,7 @@ def find_executable(package: str, executable: str) -> pathlib.Path:
 
 
 def main(argv=None) -> None:
+    """Run ``PKG EXE [ARGS]`` in place of this process, as ``ros2 run`` does."""
     args = sys.argv[1:] if argv is None else argv
     if len(args) < 2:
         sys.exit('usage: run PKG EXE [ARGS...]')

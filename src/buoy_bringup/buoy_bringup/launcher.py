@@ -1,4 +1,5 @@
-"""``./buoy up GRAPH``: start every node of a graph file as its own process and supervise them.
+"""
+``./buoy up GRAPH``: start every node of a graph file as its own process and supervise them.
 
 Each line a node prints is prefixed with its name. SIGINT or SIGTERM to the launcher stops
 the graph: SIGINT to every node, SIGTERM after the grace period, SIGKILL after another. A
@@ -16,10 +17,10 @@ import tempfile
 import threading
 import time
 
-import yaml
-
 from buoy_bringup.executables import ExecutableNotFound, find_executable
-from buoy_bringup.graph import GraphError, NodeSpec, load_graph
+from buoy_bringup.graph import GraphError, load_graph, NodeSpec
+from buoy_runtime.dds import apply_network_mode
+import yaml
 
 PR_SET_PDEATHSIG = 1
 EXIT_REQUIRED_NODE_DIED = 1
@@ -27,7 +28,7 @@ EXIT_BAD_GRAPH = 2
 
 
 def node_command(spec: NodeSpec, executable: str, inline_parameters_file: str = None) -> list:
-    """The command line that starts ``spec``, as ``ros2 launch`` would build it."""
+    """Return the command line that starts ``spec``, as ``ros2 launch`` would build it."""
     command = [executable, *spec.arguments, '--ros-args', '-r', f'__node:={spec.name}']
     if spec.namespace:
         command += ['-r', f'__ns:={spec.namespace}']
@@ -42,7 +43,8 @@ def node_command(spec: NodeSpec, executable: str, inline_parameters_file: str = 
     return command
 
 
-def _die_with_parent():
+def die_with_parent():
+    """Ask the kernel for SIGTERM when the parent dies (a Popen ``preexec_fn``)."""
     libc = ctypes.CDLL('libc.so.6', use_errno=True)
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
@@ -54,7 +56,7 @@ class RunningNode:
         self.spec = spec
         self.process = subprocess.Popen(
             command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-            env=os.environ.copy(), start_new_session=True, preexec_fn=_die_with_parent)
+            env=os.environ.copy(), start_new_session=True, preexec_fn=die_with_parent)
         self._out = out
         self._reader = threading.Thread(target=self._copy_output, daemon=True)
         self._reader.start()
@@ -66,6 +68,7 @@ class RunningNode:
             self._out.flush()
 
     def finish_output(self):
+        """Wait (up to 2 s) until the node's output is all copied out."""
         self._reader.join(timeout=2.0)
 
 
@@ -84,12 +87,15 @@ class Launcher:
     def _command(self, spec):
         inline = None
         if spec.parameter_values:
-            inline = os.path.join(self._workdir.name, spec.full_name.strip('/').replace('/', '__') + '.yaml')
+            inline = os.path.join(
+                self._workdir.name, spec.full_name.strip('/').replace('/', '__') + '.yaml'
+            )
             with open(inline, 'w') as stream:
                 yaml.safe_dump({'/**': {'ros__parameters': dict(spec.parameter_values)}}, stream)
         return node_command(spec, str(find_executable(spec.package, spec.executable)), inline)
 
     def request_stop(self, *_):
+        """Ask the graph to stop (a signal handler may call it)."""
         self._stop_requested.set()
 
     def _start(self, spec):
@@ -138,7 +144,9 @@ class Launcher:
             if not alive:
                 break
             if sig != signal.SIGINT:
-                self._log(f"{signal.Signals(sig).name} to {', '.join(n.spec.full_name for n in alive)}")
+                self._log(
+                    f"{signal.Signals(sig).name} to {', '.join(n.spec.full_name for n in alive)}"
+                )
             for node in alive:
                 node.process.send_signal(sig)
             deadline = time.monotonic() + self.graph.grace_period
@@ -151,12 +159,16 @@ class Launcher:
 
 
 def main(argv=None) -> int:
+    """Run ``./buoy up GRAPH``; return the exit status."""
     parser = argparse.ArgumentParser(prog='up', description='Start a node graph and supervise it.')
-    parser.add_argument('graph', help='a graph name installed by buoy_bringup (e.g. sim) or a YAML file path')
+    parser.add_argument(
+        'graph', help='a graph name installed by buoy_bringup (e.g. sim) or a YAML file path'
+    )
     args = parser.parse_args(argv)
     try:
+        apply_network_mode()   # the nodes inherit the DDS network mode (buoy_runtime.dds)
         launcher = Launcher(load_graph(args.graph))
-    except (GraphError, ExecutableNotFound, LookupError) as error:
+    except (GraphError, ExecutableNotFound, LookupError, ValueError) as error:
         print(f'up: {error}', file=sys.stderr)
         return EXIT_BAD_GRAPH
     signal.signal(signal.SIGINT, launcher.request_stop)

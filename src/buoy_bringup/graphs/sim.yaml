@@ -1,15 +1,21 @@
 description: >
-  The buoy on a desk: the simulated plant (dynamics in real time, flying the emulated
-  servo's and pump's actual positions and feeding the emulated sensors on pseudo-terminals),
-  the five drivers talking to those devices exactly as they talk to the real ones, and the
-  recorder writing every topic to a bag.
+  The buoy on a desk, on simulation time: the simulated plant (the dynamics, publishing
+  /clock at the speed factor of config/sim.yaml, flying the emulated servo's and pump's
+  actual positions and feeding the emulated sensors on pseudo-terminals), the five drivers
+  talking to those devices exactly as they talk to the real ones, the mission node and the
+  safety supervisor in front of the drivers, and the recorder writing every topic to a bag
+  stamped on simulation time.
 grace_period: 5.0
+use_sim_time: true
 nodes:
   - name: plant
     package: buoy_sim
     executable: plant
     required: true
+    use_sim_time: false         # the plant is the clock
     parameters:
+      - $(find-pkg-share buoy_sim)/config/plant.yaml
+      - $(find-pkg-share buoy_bringup)/config/sim.yaml
       - {device_dir: $(env BUOY_DEVICE_DIR runs/devices)}
   - name: depth_driver
     package: buoy_drivers
@@ -46,10 +52,19 @@ nodes:
     parameters:
       - $(find-pkg-share buoy_drivers)/config/drivers.yaml
       - {port: $(env BUOY_DEVICE_DIR runs/devices)/ballast}
+  - name: safety
+    package: buoy_control
+    executable: safety
+    respawn: true               # a respawned supervisor restores the latch from mission/state
+  - name: mission
+    package: buoy_control
+    executable: mission
+    respawn: true
   - name: recorder
     package: buoy_log
     executable: recorder
     respawn: true
     parameters:
+      - $(find-pkg-share buoy_bringup)/config/sim.yaml
       # BUOY_BAG names the bag directory; unset: rosbag2_<date>-<time> in the working directory.
       - {output: $(env BUOY_BAG )}

@@ -1,7 +1,10 @@
 description: >
   The buoy on the vehicle: the five drivers on the real serial ports (udev names
-  /dev/buoy/<device>, or BUOY_<DEVICE>_PORT) and the recorder writing every topic to a bag.
+  /dev/buoy/<device>, or BUOY_<DEVICE>_PORT), the mission node, the safety supervisor in
+  front of the drivers, and the recorder writing every topic to a bag.
+  Wall-clock time: there is no plant and no /clock.
 grace_period: 5.0
+use_sim_time: false
 nodes:
   - name: depth_driver
     package: buoy_drivers
@@ -38,10 +41,19 @@ nodes:
     parameters:
       - $(find-pkg-share buoy_drivers)/config/drivers.yaml
       - {port: $(env BUOY_BALLAST_PORT /dev/buoy/ballast)}
+  - name: safety
+    package: buoy_control
+    executable: safety
+    respawn: true               # a respawned supervisor restores the latch from mission/state
+  - name: mission
+    package: buoy_control
+    executable: mission
+    respawn: true
   - name: recorder
     package: buoy_log
     executable: recorder
     respawn: true
     parameters:
+      - $(find-pkg-share buoy_bringup)/config/vehicle.yaml
       # BUOY_BAG names the bag directory; unset: rosbag2_<date>-<time> in the working directory.
       - {output: $(env BUOY_BAG )}

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-TALKER = '''
+TALKER = """
 import sys
 import time
 import rclpy
@@ -40,9 +40,9 @@ def main():
 
 
 main()
-'''
+"""
 
-LISTENER = '''
+LISTENER = """
 import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -63,12 +63,16 @@ def main():
 
 
 main()
-'''
+"""
 
 
 @pytest.fixture
 def chatter_prefix(tmp_path, monkeypatch):
-    """Install package ``chatter`` (executables talker, listener) and put it on AMENT_PREFIX_PATH."""
+    """
+    Install package ``chatter`` (executables talker.
+
+    Listener) and put it on AMENT_PREFIX_PATH.
+    """
     prefix = tmp_path / 'prefix'
     (prefix / 'share/ament_index/resource_index/packages').mkdir(parents=True)
     (prefix / 'share/ament_index/resource_index/packages/chatter').write_text('')
@@ -78,5 +82,7 @@ def chatter_prefix(tmp_path, monkeypatch):
         path = lib / name
         path.write_text(f'#!{sys.executable}\n{source}')
         path.chmod(path.stat().st_mode | stat.S_IXUSR)
-    monkeypatch.setenv('AMENT_PREFIX_PATH', f"{prefix}{os.pathsep}{os.environ.get('AMENT_PREFIX_PATH', '')}")
+    monkeypatch.setenv(
+        'AMENT_PREFIX_PATH', f"{prefix}{os.pathsep}{os.environ.get('AMENT_PREFIX_PATH', '')}"
+    )
     return pathlib.Path(prefix)

@@ -1,10 +1,9 @@
 """Graph files: validation errors name the file, the node and the field."""
 import pathlib
 
+from buoy_bringup.graph import GraphError, load_graph, parse_graph
 import pytest
 import yaml
-
-from buoy_bringup.graph import GraphError, load_graph, parse_graph
 
 
 def write(tmp_path, document) -> pathlib.Path:
@@ -23,9 +22,23 @@ def test_a_valid_graph_resolves_substitutions(tmp_path, monkeypatch):
     monkeypatch.setenv('BUOY_TEST_PORT', '/dev/ttyX')
     params = tmp_path / 'params.yaml'
     params.write_text('{}')
-    path = write(tmp_path, {'namespace': 'buoy', 'nodes': [node(
-        parameters=[str(params), {'port': '$(env BUOY_TEST_PORT)', 'rate': '$(env BUOY_UNSET_VAR 5)'}],
-        remappings={'depth': 'depth_raw'}, respawn=True, respawn_delay=0.5)]})
+    path = write(
+        tmp_path,
+        {
+            'namespace': 'buoy',
+            'nodes': [
+                node(
+                    parameters=[
+                        str(params),
+                        {'port': '$(env BUOY_TEST_PORT)', 'rate': '$(env BUOY_UNSET_VAR 5)'},
+                    ],
+                    remappings={'depth': 'depth_raw'},
+                    respawn=True,
+                    respawn_delay=0.5,
+                )
+            ],
+        },
+    )
     graph = load_graph(str(path))
     spec = graph.nodes[0]
     assert spec.full_name == '/buoy/depth_driver'

@@ -1,4 +1,5 @@
-"""ballast_driver: ``ballast/command`` -> ballast-pump controller -> ``ballast/state``.
+"""
+ballast_driver: ``ballast/command`` -> ballast-pump controller -> ``ballast/state``.
 
 On every (re)connection the driver sets the controller's streaming rate (``rate_hz``) and
 asks for its tank limits; the accepted range is the intersection of those and the
@@ -12,10 +13,10 @@ import math
 import time
 
 from buoy_msgs.msg import BallastCommand, BallastState
-from rcl_interfaces.msg import ParameterDescriptor
+from buoy_runtime.parameters import flag, floating, require
 
-from . import diagnostics
-from .driver_base import ParameterError, SerialDriverNode, float_parameter, run_driver
+from . import diagnostics, driver_base
+from .link import reply_of
 from .protocols import ascii_line, ballast
 
 FAULT_PUMP = 'pump'
@@ -38,7 +39,9 @@ FAULT_TEXT = {BallastState.FAULT_STALL: 'pump stall (motor on, no flow)',
               BallastState.FAULT_SENSOR: 'volume sensor out of range'}
 
 
-class BallastDriver(SerialDriverNode):
+class BallastDriver(driver_base.SerialDriverNode):
+    """ballast/command -> pump controller -> ballast/state."""
+
     node_name = 'ballast_driver'
     device = 'ballast'
     default_frame = 'ballast_link'
@@ -47,33 +50,35 @@ class BallastDriver(SerialDriverNode):
     max_rate_hz = ballast.MAX_RATE_HZ
     polled = False
     reply_timeout = 0.3
+    frame_delimiter = b'\n'
+    live_parameters = ('recover_on_command',)
 
-    def declare_device_parameters(self) -> None:
-        self.declare_parameter('min_volume', -500e-6, float_parameter(
-            'Lowest accepted ballast volume, m^3 (relative to neutral trim)', -0.01, 0.01))
-        self.declare_parameter('max_volume', 500e-6, float_parameter(
-            'Highest accepted ballast volume, m^3 (relative to neutral trim)', -0.01, 0.01))
-        self.declare_parameter('recover_on_command', True, ParameterDescriptor(
-            description='Clear a latched stall / over-current when the next command arrives'))
+    device_parameters = (
+        floating('min_volume', -500e-6,
+                 'Lowest accepted ballast volume, m^3 (relative to neutral trim)', -0.01, 0.01),
+        floating('max_volume', 500e-6,
+                 'Highest accepted ballast volume, m^3 (relative to neutral trim)', -0.01, 0.01),
+        flag('recover_on_command', True,
+             'Clear a latched stall / over-current when the next command arrives'),
+    )
 
     def read_device_parameters(self) -> None:
+        """Read min_volume/max_volume (m^3, min below max) and recover_on_command."""
         value = self.get_parameter
         self.min_volume = value('min_volume').value
         self.max_volume = value('max_volume').value
-        if not self.min_volume < self.max_volume:
-            raise ParameterError(f"parameter 'min_volume' ({self.min_volume}) must be below "
-                                 f"'max_volume' ({self.max_volume})")
-        if value('rate_hz').value <= 0:
-            raise ParameterError("parameter 'rate_hz' must be > 0: the controller must stream its state")
+        require(self.min_volume < self.max_volume, 'min_volume',
+                f"({self.min_volume}) must be below 'max_volume' ({self.max_volume})")
         self.recover_on_command = value('recover_on_command').value
-        self.frame_id = value('frame_id').value
-        self.limits = (self.min_volume, self.max_volume)
-        self.flags = 0
 
     def make_parser(self):
+        """Return the controller-line parser."""
         return ballast.BallastParser()
 
     def create_interfaces(self) -> list:
+        """ballast/state and ballast/command; the accepted range starts as the parameters'."""
+        self.limits = (self.min_volume, self.max_volume)
+        self.flags = 0
         self.state_publisher = self.create_lifecycle_publisher(BallastState, 'ballast/state', 10)
         self.command_subscription = self.create_subscription(
             BallastCommand, 'ballast/command', self.on_command, 10)
@@ -81,69 +86,76 @@ class BallastDriver(SerialDriverNode):
 
     # --- controller requests (I/O thread) ----------------------------------------------
     def on_connected(self) -> None:
-        self.send(ballast.encode(ballast.SetRate(self.get_parameter('rate_hz').value)), 'rate')
-        self.send(ballast.encode(ballast.QueryLimits()), 'limits')
+        """Set the streaming rate and ask for the tank limits."""
+        rate = self.get_parameter('rate_hz').value
+        self._request(ballast.SetRate(rate), 'rate', ballast.RateAck)
+        self._request(ballast.QueryLimits(), 'limits', ballast.Limits)
+
+    def _request(self, command, kind: str, ack_type) -> None:
+        """Send ``command``; its acknowledgement or an error reply answers it."""
+        self.request(ballast.encode(command), kind, reply_of(ack_type, ascii_line.DeviceError))
 
     def _set_target(self, target: float) -> None:
         if self.flags & LATCHED_FLAGS and self.recover_on_command:
             self.get_logger().warning(f'clearing the latched pump fault (flags {self.flags:02X}) '
                                       'before the new target')
-            self.send(ballast.encode(ballast.ClearFault()), 'clear')
-        self.send(ballast.encode(ballast.SetTarget(target)), 'set')
+            self._request(ballast.ClearFault(), 'clear', ballast.ClearAck)
+        self._request(ballast.SetTarget(target), 'set', ballast.TargetAck)
 
     # --- ROS side ----------------------------------------------------------------------
     def on_command(self, command: BallastCommand) -> None:
-        if not self.is_active:
-            self.get_logger().warning('ballast command ignored: the driver is not active', throttle_duration_sec=5.0)
+        """Send a target inside the accepted range; refuse any other."""
+        if not self.accepts_commands('ballast command'):
             return
         low, high = self.limits
         target = command.target_volume
         if not math.isfinite(target) or not low <= target <= high:
-            self.refuse(f'target {target * 1e6:.1f} mL outside the tank [{low * 1e6:.1f}, {high * 1e6:.1f}] mL')
+            self.refuse('ballast command', f'target {target * 1e6:.1f} mL outside the tank '
+                        f'[{low * 1e6:.1f}, {high * 1e6:.1f}] mL')
             return
         self.submit(lambda: self._set_target(target))
 
-    def refuse(self, reason: str) -> None:
-        self.get_logger().warning(f'ballast command refused: {reason}')
-        now = time.monotonic()
-        self.status.error(diagnostics.ERROR_REFUSED, now)
-        self.status.warn(f'command refused: {reason}', now)
-
-    def is_reply(self, message) -> bool:
-        return not isinstance(message, ballast.BallastReading)
-
     def on_message(self, message, request, stamp) -> None:
+        """Publish a reading; take the tank limits; a range error is a refusal."""
         if isinstance(message, ballast.BallastReading):
             self.publish_state(message, stamp)
         elif isinstance(message, ballast.Limits):
-            self.limits = (max(self.min_volume, message.min_volume), min(self.max_volume, message.max_volume))
-            self.get_logger().info(f'tank limits {message.min_volume * 1e6:.1f}..{message.max_volume * 1e6:.1f} mL;'
-                                   f' accepting {self.limits[0] * 1e6:.1f}..{self.limits[1] * 1e6:.1f} mL')
+            self.limits = (max(self.min_volume, message.min_volume),
+                           min(self.max_volume, message.max_volume))
+            self.get_logger().info(
+                f'tank limits {message.min_volume * 1e6:.1f}..{message.max_volume * 1e6:.1f} mL;'
+                f' accepting {self.limits[0] * 1e6:.1f}..{self.limits[1] * 1e6:.1f} mL')
         elif isinstance(message, ascii_line.DeviceError):
             if message.code == ascii_line.ERROR_RANGE:
-                self.refuse(f'controller: {message.reason}')
+                self.refuse('ballast command', f'controller: {message.reason}')
             else:
                 self.status.error(diagnostics.ERROR_DEVICE, time.monotonic())
                 self.get_logger().warning(f'controller error {message.code}: {message.reason}',
                                           throttle_duration_sec=5.0)
 
     def publish_state(self, reading, stamp) -> None:
+        """ballast/state of a reading; a latched pump fault is an ERROR on /diagnostics."""
         self.flags = reading.flags
         fault = fault_of(reading.flags)
         if fault == BallastState.FAULT_NONE:
             self.status.clear_fault(FAULT_PUMP)
         else:
-            self.status.set_fault(FAULT_PUMP, FAULT_TEXT[fault] + (' at a tank limit' if reading.at_limit else ''))
-        state = BallastState(volume=reading.volume, target_volume=reading.target, flow_rate=reading.flow_rate,
+            where = ' at a tank limit' if reading.at_limit else ''
+            self.status.set_fault(FAULT_PUMP, FAULT_TEXT[fault] + where)
+        state = BallastState(volume=reading.volume, target_volume=reading.target,
+                             flow_rate=reading.flow_rate,
                              at_limit=reading.at_limit, fault=fault)
         state.header.stamp = stamp
         state.header.frame_id = self.frame_id
         self.state_publisher.publish(state)
 
     def extra_diagnostics(self) -> list:
+        """Return the controller flags (hex) and the accepted volume range (mL)."""
         return [('flags', '%02X' % self.flags),
-                ('accepted_volume_ml', '%.1f..%.1f' % (self.limits[0] * 1e6, self.limits[1] * 1e6))]
+                ('accepted_volume_ml',
+                 '%.1f..%.1f' % (self.limits[0] * 1e6, self.limits[1] * 1e6))]
 
 
 def main(args=None):
-    run_driver(BallastDriver, args)
+    """Run the ballast_driver executable."""
+    driver_base.main(BallastDriver, args)

@@ -1,4 +1,5 @@
-"""Unit and frame conversions of the drivers (no ROS here).
+"""
+Unit and frame conversions of the drivers (no ROS here).
 
 Pressure to depth (hydrostatic, constant density)::
 
@@ -20,6 +21,8 @@ positive about FLU's y axis), and yaw_ENU = pi/2 - yaw_NED. The accelerometer's 
 force at rest, level, is (0, 0, -g) in FRD and therefore (0, 0, +g) in FLU.
 """
 import math
+
+STANDARD_GRAVITY = 9.80665    # m/s^2, standard acceleration of gravity (CGPM 1901)
 
 _HALF_SQRT2 = math.sqrt(0.5)
 Q_ENU_NED = (0.0, _HALF_SQRT2, _HALF_SQRT2, 0.0)    # (w, x, y, z)
@@ -75,7 +78,7 @@ def enu_flu_from_ned_frd(yaw: float, pitch: float, roll: float) -> tuple:
 
 
 def flu_from_frd(vector) -> tuple:
-    """A body vector in FLU from FRD."""
+    """Return a body vector in FLU from FRD."""
     x, y, z = vector
     return (x, -y, -z)
 
@@ -84,4 +87,3 @@ def diagonal_covariance(standard_deviation: float) -> list:
     """Row-major 3x3 covariance with the variance on the diagonal (0 = unknown, as REP 145)."""
     variance = standard_deviation ** 2
     return [variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0, variance]
-

@@ -1,4 +1,5 @@
-"""Health of one serial device, as the drivers report it on /diagnostics (no ROS here).
+"""
+Health of one serial device, as the drivers report it on /diagnostics (no ROS here).
 
 :class:`DeviceStatus` is fed events by a driver (connected, disconnected, a valid frame,
 an error of some kind, a device fault raised or cleared, a transient warning) and turns
@@ -14,22 +15,23 @@ Precedence is that order, except that silence wins over a device fault: a fault 
 a device that has stopped talking is itself stale. All methods are thread-safe.
 """
 import collections
-import threading
 from dataclasses import dataclass, field
+import threading
+
+from .protocols import stream_parser
 
 OK = 0
 WARN = 1
 ERROR = 2
 STALE = 3
-LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR', STALE: 'STALE'}
 
 CONNECTED = 'connected'
 DISCONNECTED = 'disconnected'
 
-# Error kinds the drivers count (a driver may add its own).
-ERROR_GARBAGE = 'garbage_bytes'        # bytes dropped while resynchronising
-ERROR_CHECKSUM = 'checksum'            # frames whose checksum/CRC did not match
-ERROR_FRAMING = 'framing'              # truncated, overlong or malformed frames
+# Error kinds the drivers count: the parsers' (see protocols.stream_parser), and the link's.
+ERROR_GARBAGE = stream_parser.ERROR_GARBAGE
+ERROR_CHECKSUM = stream_parser.ERROR_CHECKSUM
+ERROR_FRAMING = stream_parser.ERROR_FRAMING
 ERROR_NO_REPLY = 'no_reply'            # a request the device did not answer in time
 ERROR_IO = 'io'                        # port reads/writes that failed (device gone)
 ERROR_DEVICE = 'device_error'          # error replies from the device
@@ -46,12 +48,8 @@ class StatusReport:
     message: str
     values: tuple = field(default_factory=tuple)   # (key, text) pairs
 
-    @property
-    def level_name(self) -> str:
-        return LEVEL_NAMES[self.level]
-
     def value(self, key: str) -> str:
-        """The text of value ``key``; KeyError naming it if absent."""
+        """Return the text of value ``key``; KeyError naming it if absent."""
         for name, text in self.values:
             if name == key:
                 return text
@@ -90,6 +88,7 @@ class DeviceStatus:
 
     # --- events ------------------------------------------------------------------------
     def connected(self, now: float) -> None:
+        """Record that the port is open (counted once per connection)."""
         with self._lock:
             if self._state != CONNECTED:
                 self._state = CONNECTED
@@ -98,7 +97,7 @@ class DeviceStatus:
                 self._reason = ''
 
     def disconnected(self, now: float, reason: str) -> None:
-        """The port failed or could not be opened; ``reason`` says why."""
+        """Record that the port failed or could not be opened; ``reason`` says why."""
         with self._lock:
             if self._state == CONNECTED:
                 self._disconnections += 1
@@ -107,7 +106,7 @@ class DeviceStatus:
             self._frame_times.clear()
 
     def frame(self, now: float) -> None:
-        """A valid frame arrived."""
+        """Record a valid frame."""
         with self._lock:
             self._frames += 1
             self._last_frame = now
@@ -125,35 +124,33 @@ class DeviceStatus:
             self._error_reported = False
 
     def set_fault(self, key: str, message: str) -> None:
-        """A device fault is present (ERROR until :meth:`clear_fault`)."""
+        """Record a device fault (ERROR until :meth:`clear_fault`)."""
         with self._lock:
             self._faults[key] = message
 
     def clear_fault(self, key: str) -> None:
+        """Clear the device fault ``key`` (no-op if not set)."""
         with self._lock:
             self._faults.pop(key, None)
 
     def warn(self, message: str, now: float) -> None:
-        """A transient warning, reported for ``warn_hold`` seconds."""
+        """Record a transient warning, reported for ``warn_hold`` seconds."""
         with self._lock:
             self._warning = (message, now, False)
 
     # --- queries -----------------------------------------------------------------------
     @property
     def is_connected(self) -> bool:
+        """Whether the port is open."""
         return self._state == CONNECTED
 
-    def error_count(self, kind: str) -> int:
-        with self._lock:
-            return self._errors[kind]
-
     def frame_rate(self, now: float) -> float:
-        """Valid frames per second over the last ``rate_window`` seconds of connection."""
+        """Return valid frames per second over the last ``rate_window`` s of connection."""
         with self._lock:
             return self._frame_rate(now)
 
     def report(self, now: float, extra_values=()) -> StatusReport:
-        """The current level, a one-line message and the values (plus ``extra_values`` pairs)."""
+        """Report the level, a one-line message and the values (plus ``extra_values`` pairs)."""
         with self._lock:
             level, message = self._level(now)
             age = now - self._last_frame if self._last_frame is not None else None
@@ -166,7 +163,8 @@ class DeviceStatus:
                 ('disconnections', str(self._disconnections)),
                 ('errors_total', str(sum(self._errors.values()))),
             ]
-            values += [('errors_' + kind, str(count)) for kind, count in sorted(self._errors.items())]
+            values += [('errors_' + kind, str(count))
+                       for kind, count in sorted(self._errors.items())]
             values += [('fault_' + key, text) for key, text in sorted(self._faults.items())]
             self._error_reported = True
             if self._warning is not None:
@@ -189,18 +187,21 @@ class DeviceStatus:
     def _level(self, now: float):
         if self._state != CONNECTED:
             return ERROR, f'disconnected: {self._reason}'
-        since = self._last_frame if self._last_frame is not None and self._last_frame >= self._connected_at \
-            else self._connected_at
+        fresh = self._last_frame is not None and self._last_frame >= self._connected_at
+        since = self._last_frame if fresh else self._connected_at
         if now - since > self.stale_after:
             return STALE, f'no valid data for {now - since:.1f} s (timeout {self.stale_after:g} s)'
         if self._faults:
             return ERROR, '; '.join(self._faults[key] for key in sorted(self._faults))
         recent = []
-        if self._warning is not None and (now - self._warning[1] <= self.warn_hold or not self._warning[2]):
+        if self._warning is not None and (now - self._warning[1] <= self.warn_hold
+                                          or not self._warning[2]):
             recent.append(self._warning[0])
         if self._last_error_at is not None and (now - self._last_error_at <= self.warn_hold
                                                 or not self._error_reported):
-            recent.append(f'{self._last_error_kind} errors (total {sum(self._errors.values())})')
+            kind = self._last_error_kind
+            recent.append(f'{kind} errors: {self._errors[kind]} '
+                          f'({sum(self._errors.values())} errors of all kinds)')
         if recent:
             return WARN, '; '.join(recent)
         return OK, 'receiving data'

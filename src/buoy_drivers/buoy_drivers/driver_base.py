@@ -1,65 +1,44 @@
-"""What every serial driver node shares: lifecycle, the device I/O thread, /diagnostics.
-
-A :class:`SerialDriverNode` is an rclpy LifecycleNode:
-
-- configure: read and check the parameters, open the port; FAILURE (reason logged) if
-  either is wrong. With ``autostart`` (default true) the node configures and activates
-  itself at start-up and, while the device is missing, retries configure every
-  ``reconnect_period``; with ``autostart`` false a lifecycle manager drives it.
-- activate: start the device I/O thread and the publishers; deactivate: stop both;
-  cleanup / shutdown: close the port and drop the ROS interfaces.
-
-The I/O thread alone touches the port and the parser: it reads (never crashing on bad
-bytes: the parser counts them), sends the subclass's polls at ``rate_hz``, runs work that
-ROS callbacks hand it with :meth:`submit`, matches replies to requests in order, and on a
-serial failure closes the port and reopens it every ``reconnect_period`` until the device
-is back. /diagnostics carries the :class:`~buoy_drivers.diagnostics.DeviceStatus` at 1 Hz.
-
-Subclasses set ``device`` and the defaults, and implement :meth:`make_parser`,
-:meth:`create_interfaces`, :meth:`on_message` and optionally :meth:`declare_device_parameters`,
-:meth:`read_device_parameters`, :meth:`on_connected`, :meth:`poll`.
 """
-import collections
-import queue
-import threading
+What every serial driver node shares: parameters, the lifecycle, topics' stamps, /diagnostics.
+
+A :class:`SerialDriverNode` is an rclpy LifecycleNode around a ROS-free
+:class:`~buoy_drivers.link.DeviceLink` (the I/O thread, polls, request/reply matching,
+reconnects):
+
+- configure: read and check the parameters, open the port, build the link; FAILURE (reason
+  logged) if either is wrong. With ``autostart`` (default true) the node configures and
+  activates itself at start-up and, while the device is missing, retries configure every
+  ``reconnect_period``: a port that appears within ``startup_grace`` is normal start-up
+  (INFO), later it is an ERROR. With ``autostart`` false a lifecycle manager drives it.
+- activate: start the link's I/O thread and the publishers; deactivate: stop both;
+  cleanup / shutdown: close the port and drop the ROS interfaces.
+- ``ros2 param set``: while configured, a parameter in ``live_parameters`` takes effect at
+  once; any other is refused with the reason (it is read at configure); unconfigured, every
+  change is accepted for the next configure. ``autostart`` is read-only.
+
+Subclasses set ``device``, the defaults and ``device_parameters`` and implement
+:meth:`make_parser`, :meth:`create_interfaces`, :meth:`on_message` and optionally
+:meth:`read_device_parameters`, :meth:`on_connected`, :meth:`poll`, :meth:`extra_diagnostics`.
+"""
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.lifecycle import LifecycleNode, LifecyclePublisher, LifecycleState, TransitionCallbackReturn
+from builtin_interfaces.msg import Time
+from buoy_runtime import diagnostics as ros_diagnostics
+from buoy_runtime import node as runtime
+from buoy_runtime import parameters
+from buoy_runtime.parameters import ParameterError
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.lifecycle import LifecycleNode, LifecyclePublisher, LifecycleState
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 
 from . import diagnostics
-from .node_main import run_node
+from .link import DeviceLink
 from .transport import SerialTransport, TransportError
 
-DIAGNOSTICS_TOPIC = '/diagnostics'   # absolute, as the ROS diagnostics convention is
-DIAGNOSTICS_PERIOD = 1.0             # s
 READ_TIMEOUT = 0.01                  # s, longest a read blocks the I/O thread
-
-
-class ParameterError(ValueError):
-    """A parameter value the driver cannot use; the message names the parameter."""
-
-
-def float_parameter(description, low, high):
-    """Descriptor of a double parameter in [low, high]."""
-    return ParameterDescriptor(description=description, floating_point_range=[
-        FloatingPointRange(from_value=float(low), to_value=float(high))])
-
-
-def int_parameter(description, low, high):
-    """Descriptor of an integer parameter in [low, high]."""
-    return ParameterDescriptor(description=description, integer_range=[
-        IntegerRange(from_value=int(low), to_value=int(high), step=1)])
-
-
-def text_parameter(description):
-    return ParameterDescriptor(description=description)
-
-
-Request = collections.namedtuple('Request', 'kind sent_at')
+BASE_LIVE_PARAMETERS = ('frame_id', 'timeout', 'warn_hold', 'hardware_id')
 
 
 class SerialDriverNode(LifecycleNode):
@@ -75,56 +54,62 @@ class SerialDriverNode(LifecycleNode):
     max_rate_hz = 200.0
     default_timeout = 1.0          # s of silence before STALE
     reply_timeout = 0.1            # s a request may wait for its reply
+    frame_delimiter = None         # b'\n' for line protocols: each line is stamped on its own
+    device_parameters = ()         # the device's own parameters.Spec
+    live_parameters = ()           # device parameters that may change while configured
 
     def __init__(self, node_name: str = None, **kwargs):
         super().__init__(node_name or self.node_name, **kwargs)
-        self.declare_parameter('port', self.default_port, text_parameter(
-            'Serial device path or pyserial URL (e.g. /dev/ttyUSB0, a pty symlink, loop://)'))
-        self.declare_parameter('baudrate', self.default_baudrate, int_parameter(
-            'Serial line speed, baud', 1200, 4000000))
-        self.declare_parameter('rate_hz', self.default_rate_hz, float_parameter(
-            'Device poll / output rate, Hz', 0.0, self.max_rate_hz))
-        self.declare_parameter('timeout', self.default_timeout, float_parameter(
-            'Silence after which the device is reported STALE, s', 0.05, 60.0))
-        self.declare_parameter('reconnect_period', 0.2, float_parameter(
-            'Pause between attempts to reopen a lost port, s', 0.01, 5.0))
-        self.declare_parameter('warn_hold', 5.0, float_parameter(
-            'How long an error or refused command keeps the status at WARN, s', 0.0, 600.0))
-        self.declare_parameter('hardware_id', self.device, text_parameter(
-            'Hardware id in /diagnostics (e.g. the serial number)'))
-        self.declare_parameter('frame_id', self.default_frame, text_parameter(
-            'frame_id stamped on the published messages'))
-        self.declare_parameter('autostart', True, ParameterDescriptor(
-            description='Configure and activate at start-up (false: wait for a lifecycle manager)'))
-        self.declare_device_parameters()
-
+        parameters.declare(self, self.base_parameters() + tuple(self.device_parameters))
         self.transport = None
         self.parser = None
         self.status = None
-        self._outbox = queue.SimpleQueue()
-        self._pending = collections.deque()
-        self._worker = None
-        self._stop = threading.Event()
-        self._diagnostics_publisher = None
-        self._diagnostics_timer = None
-        self._autostart_timer = None
+        self.link = None
+        self._diagnostics = None
         self._interfaces = []
         self._active = False
         self._configure_error_is_permanent = False
-
+        self._autostart_timer = None
+        self._waiting_since = None
+        self.add_on_set_parameters_callback(self._check_parameter_changes)
+        self.add_post_set_parameters_callback(self._apply_parameter_changes)
         if self.get_parameter('autostart').value:
             self._autostart_timer = self.create_timer(
                 self.get_parameter('reconnect_period').value, self._autostart)
             self._autostart()
 
-    # --- hooks for the subclasses ------------------------------------------------------
-    def declare_device_parameters(self) -> None:
-        """Declare the device's own parameters."""
+    @classmethod
+    def base_parameters(cls) -> tuple:
+        """Return the parameters every driver has (defaults from the class attributes)."""
+        return (
+            parameters.text('port', cls.default_port, 'Serial device path or pyserial URL '
+                            '(e.g. /dev/ttyUSB0, a pty symlink, loop://)'),
+            parameters.integer('baudrate', cls.default_baudrate, 'Serial line speed, baud',
+                               1200, 4000000),
+            parameters.floating('rate_hz', cls.default_rate_hz,
+                                'Device poll / output rate, Hz (> 0)', 0.0, cls.max_rate_hz),
+            parameters.floating('timeout', cls.default_timeout,
+                                'Silence after which the device is reported STALE, s', 0.05, 60.0),
+            parameters.floating('reconnect_period', 0.2,
+                                'Pause between attempts to reopen a lost port, s', 0.01, 5.0),
+            parameters.floating('startup_grace', 10.0, 'How long a port missing at start-up is '
+                                'normal (INFO) before it is an ERROR, s', 0.0, 600.0),
+            parameters.floating('warn_hold', 5.0, 'How long an error or refused command keeps '
+                                'the status at WARN, s', 0.0, 600.0),
+            parameters.text('hardware_id', cls.device,
+                            'Hardware id in /diagnostics (e.g. the serial number)'),
+            parameters.text('frame_id', cls.default_frame,
+                            'frame_id stamped on the published messages'),
+            parameters.flag('autostart', True, 'Configure and activate at start-up '
+                            '(false: wait for a lifecycle manager)', read_only=True),
+        )
 
+    # --- hooks for the subclasses ------------------------------------------------------
     def read_device_parameters(self) -> None:
-        """Read and check the device's parameters; raise ParameterError naming a bad one."""
+        """Read and check the device's parameters (no other state); raise ParameterError."""
 
     def make_parser(self):
+        """Return the device's stream parser (a buoy_drivers.protocols parser, host role)."""
         raise NotImplementedError
 
     def create_interfaces(self) -> list:
@@ -132,17 +117,13 @@ class SerialDriverNode(LifecycleNode):
         raise NotImplementedError
 
     def on_connected(self) -> None:
-        """The port was (re)opened: send the device's set-up requests (I/O thread)."""
+        """Send the device's set-up requests: the port was (re)opened (I/O thread)."""
 
-    def poll(self, now: float) -> None:
-        """Send this cycle's requests (I/O thread, at rate_hz)."""
+    def poll(self) -> None:
+        """Send this cycle's requests (I/O thread, at rate_hz, polled devices only)."""
 
-    def is_reply(self, message) -> bool:
-        """Whether ``message`` answers a request (False: the device sent it unasked)."""
-        return True
-
-    def on_message(self, message, request, stamp) -> None:
-        """A decoded message; ``request`` is the Request it answers or None (I/O thread)."""
+    def on_message(self, message, request, stamp: Time) -> None:
+        """Handle a decoded message; ``request`` is the link.Request it answers or None."""
         raise NotImplementedError
 
     def extra_diagnostics(self) -> list:
@@ -152,111 +133,194 @@ class SerialDriverNode(LifecycleNode):
     # --- helpers for the subclasses ----------------------------------------------------
     @property
     def is_active(self) -> bool:
+        """Whether the node is active (commands are accepted)."""
         return self._active
 
-    def send(self, data: bytes, expect_reply: str = None) -> None:
-        """Write to the device (I/O thread only); ``expect_reply`` names the reply awaited."""
-        self.transport.write(data)
-        if expect_reply is not None:
-            self._pending.append(Request(expect_reply, time.monotonic()))
+    def request(self, data: bytes, kind: str = None, answered_by=None) -> None:
+        """Write to the device (I/O thread only); see :meth:`DeviceLink.request`."""
+        self.link.request(data, kind, answered_by)
 
     def submit(self, work) -> None:
         """Run ``work()`` in the I/O thread (from a ROS callback); dropped while disconnected."""
-        self._outbox.put(work)
+        self.link.submit(work)
 
-    def now_msg(self):
-        return self.get_clock().now().to_msg()
+    def refuse(self, what: str, reason: str) -> None:
+        """Refuse a command ``what`` (e.g. 'wing command'): log it and WARN on /diagnostics."""
+        self.get_logger().warning(f'{what} refused: {reason}')
+        now = time.monotonic()
+        self.status.error(diagnostics.ERROR_REFUSED, now)
+        self.status.warn(f'command refused: {reason}', now)
+
+    def accepts_commands(self, what: str) -> bool:
+        """Whether a command ``what`` can be executed now (logged, throttled, if not)."""
+        if not self._active:
+            self.get_logger().warning(f'{what} ignored: the driver is not active',
+                                      throttle_duration_sec=5.0)
+        return self._active
+
+    def on_stop_requested(self) -> None:
+        """Expect the device to vanish: the process is stopping (called by the signal handler)."""
+        link = self.link
+        if link is not None:
+            link.stopping()
+
+    # --- parameters --------------------------------------------------------------------
+    def _read_parameters(self) -> None:
+        value = self.get_parameter
+        parameters.require(value('port').value.strip(), 'port',
+                           'is empty: give a device path or pyserial URL')
+        parameters.require(value('rate_hz').value > 0, 'rate_hz',
+                           f'must be > 0: the {self.device} is polled or streams at this rate')
+        self.frame_id = value('frame_id').value
+        self.read_device_parameters()
+
+    def _check_parameter_changes(self, changes) -> SetParametersResult:
+        if self.link is None:       # unconfigured: read at the next configure
+            return SetParametersResult(successful=True)
+        fixed = sorted(p.name for p in changes
+                       if p.name not in BASE_LIVE_PARAMETERS + tuple(self.live_parameters))
+        if fixed:
+            return SetParametersResult(successful=False, reason=(
+                f"{', '.join(fixed)} cannot change while the driver is configured: it is read "
+                'at configure (deactivate and clean up the driver, set it, configure again)'))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameter_changes(self, changes) -> None:
+        if self.link is None:
+            return
+        self._read_parameters()
+        value = self.get_parameter
+        self.status.stale_after = value('timeout').value
+        self.status.warn_hold = value('warn_hold').value
+        self.status.hardware_id = value('hardware_id').value
+        self.get_logger().info('parameters changed: ' + ', '.join(
+            f'{p.name}={p.value}' for p in changes))
 
     # --- lifecycle ---------------------------------------------------------------------
     def _autostart(self) -> None:
         """Configure (retrying while the device is missing) and activate."""
-        if self.transport is None and self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+        if self.link is None and self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
             if self._configure_error_is_permanent:
-                self._autostart_timer.cancel()
+                self._end_autostart()
             return
-        self._autostart_timer.cancel()
+        self._end_autostart()
         self.trigger_activate()
 
+    def _end_autostart(self) -> None:
+        self.destroy_timer(self._autostart_timer)
+        self._autostart_timer = None
+
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Read and check the parameters, open the port, build the link."""
         self._configure_error_is_permanent = True
+        value = self.get_parameter
         try:
-            port = self.get_parameter('port').value
-            if not port.strip():
-                raise ParameterError("parameter 'port' is empty: give a device path or pyserial URL")
-            self.read_device_parameters()
-            self.status = diagnostics.DeviceStatus(
-                self.device, self.get_parameter('hardware_id').value, self.get_parameter('timeout').value,
-                warn_hold=self.get_parameter('warn_hold').value)
-            self.transport = SerialTransport(port, self.get_parameter('baudrate').value, timeout=READ_TIMEOUT)
+            self._read_parameters()
+            status = diagnostics.DeviceStatus(self.device, value('hardware_id').value,
+                                              value('timeout').value,
+                                              warn_hold=value('warn_hold').value)
+            transport = SerialTransport(value('port').value, value('baudrate').value,
+                                        timeout=READ_TIMEOUT)
         except (ParameterError, ValueError) as error:
             self.get_logger().error(f'configure failed: {error}')
             return TransitionCallbackReturn.FAILURE
         try:
-            self.transport.open()
+            transport.open()
         except TransportError as error:
             self._configure_error_is_permanent = False
-            self.get_logger().error(f'configure failed: {error}', throttle_duration_sec=10.0)
-            self.transport = None
+            self._report_missing_port(error)
             return TransitionCallbackReturn.FAILURE
-        self.status.connected(time.monotonic())
-        self.parser = self.make_parser()
+        if self._waiting_since is not None:
+            self.get_logger().info(f"'{transport.port}' appeared")
+            self._waiting_since = None
+        status.connected(time.monotonic())
+        self.status, self.transport, self.parser = status, transport, self.make_parser()
+        rate = value('rate_hz').value
+        self.link = DeviceLink(
+            transport, self.parser, status, self.get_logger(),
+            on_message=self._on_link_message, on_connected=self.on_connected, poll=self.poll,
+            poll_period=1.0 / rate if self.polled else None, reply_timeout=self.reply_timeout,
+            reconnect_period=value('reconnect_period').value, resync_on_timeout=self.polled,
+            frame_delimiter=self.frame_delimiter, poll_clock=self._poll_clock,
+            stamp_clock=lambda: self.get_clock().now().nanoseconds)
         self._interfaces = self.create_interfaces()
-        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
-        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics)
-        self.get_logger().info(f"configured: {self.device} on '{port}'")
+        self._diagnostics = ros_diagnostics.DiagnosticsPublisher(self, self.diagnostics_report)
+        self.get_logger().info(f"configured: {self.device} on '{transport.port}'")
         return TransitionCallbackReturn.SUCCESS
 
+    def _report_missing_port(self, error: TransportError) -> None:
+        """Log a port that cannot be opened: INFO within the autostart grace, else ERROR."""
+        now = time.monotonic()
+        if self._autostart_timer is not None:
+            if self._waiting_since is None:
+                self._waiting_since = now
+                self.get_logger().info(f'waiting for the device: {error}; retrying every '
+                                       f"{self.get_parameter('reconnect_period').value:g} s")
+                return
+            if now - self._waiting_since <= self.get_parameter('startup_grace').value:
+                self.get_logger().debug(f'still waiting: {error}')
+                return
+        self.get_logger().error(f'configure failed: {error}', throttle_duration_sec=10.0)
+
+    def _poll_clock(self) -> float:
+        """Return the poll clock, s: the node clock under use_sim_time, else monotonic."""
+        if self.get_parameter('use_sim_time').value:
+            return self.get_clock().now().nanoseconds * 1e-9
+        return time.monotonic()
+
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        result = super().on_activate(state)     # enables the lifecycle publishers
+        """Enable the publishers and start the I/O thread."""
+        result = super().on_activate(state)
         if result != TransitionCallbackReturn.SUCCESS:
             return result
-        self._stop.clear()
         self._active = True
-        self._worker = threading.Thread(target=self._run, name=f'{self.device}-io', daemon=True)
-        self._worker.start()
+        self.link.start(name=f'{self.device}-io')
         self.get_logger().info('active: publishing')
         return result
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._stop_worker()
+        """Stop the I/O thread and disable the publishers (the port stays open)."""
+        self._stop_link()
         self.get_logger().info('inactive: stopped publishing')
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Close the port and remove the ROS interfaces."""
         self._release()
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """As cleanup."""
         self._release()
         return TransitionCallbackReturn.SUCCESS
 
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """As cleanup."""
         self._release()
         return TransitionCallbackReturn.SUCCESS
 
     def destroy_node(self):
+        """Stop the I/O thread and close the port before the node goes."""
         self._release()
         return super().destroy_node()
 
-    def _stop_worker(self) -> None:
+    def _stop_link(self) -> None:
         self._active = False
-        self._stop.set()
-        if self._worker is not None:
-            self._worker.join(timeout=2.0)
-            self._worker = None
+        if self.link is not None:
+            self.link.stop()
 
     def _release(self) -> None:
-        self._stop_worker()
+        self._stop_link()
+        self.link = None
         if self.transport is not None:
             self.transport.close()
             self.transport = None
         for entity in self._interfaces:
             self._destroy_entity(entity)
         self._interfaces = []
-        if self._diagnostics_timer is not None:
-            self.destroy_timer(self._diagnostics_timer)
-            self.destroy_publisher(self._diagnostics_publisher)
-            self._diagnostics_timer = self._diagnostics_publisher = None
+        if self._diagnostics is not None:
+            self._diagnostics.destroy()
+            self._diagnostics = None
 
     def _destroy_entity(self, entity) -> None:
         if isinstance(entity, LifecyclePublisher):
@@ -268,106 +332,29 @@ class SerialDriverNode(LifecycleNode):
         else:
             self.destroy_publisher(entity)
 
-    # --- the I/O thread ----------------------------------------------------------------
-    def _run(self) -> None:
-        rate = self.get_parameter('rate_hz').value
-        period = 1.0 / rate if rate > 0 and self.polled else None
-        reconnect_period = self.get_parameter('reconnect_period').value
-        next_poll = time.monotonic()
-        need_setup = True
-        while not self._stop.is_set():
-            try:
-                if not self.transport.is_open:
-                    self.transport.open()
-                    self.status.connected(time.monotonic())
-                    self.get_logger().info(f"reconnected to '{self.transport.port}'")
-                    need_setup = True
-                if need_setup:
-                    self._pending.clear()
-                    self.parser.reset()
-                    self.on_connected()
-                    need_setup = False
-                self._run_submitted()
-                now = time.monotonic()
-                if period is not None and now >= next_poll:
-                    self._expire_pending(now)
-                    self.poll(now)
-                    next_poll = max(next_poll + period, now)
-                self._expire_pending(now)
-                data = self.transport.read()
-                if data:
-                    self._handle(data)
-            except TransportError as error:
-                if self.status.is_connected:
-                    self.get_logger().warning(f'{error}; retrying every {reconnect_period:g} s')
-                    self.status.error(diagnostics.ERROR_IO, time.monotonic())
-                self.status.disconnected(time.monotonic(), str(error))
-                self.transport.close()
-                self._drop_submitted()
-                self._stop.wait(reconnect_period)
-            except Exception as error:    # a bug in a subclass must not kill the I/O thread
-                self.get_logger().error(f'device I/O error: {error!r}', throttle_duration_sec=5.0)
-                self.status.error('internal', time.monotonic())
-                self._stop.wait(reconnect_period)
-
-    def _run_submitted(self) -> None:
-        while True:
-            try:
-                work = self._outbox.get_nowait()
-            except queue.Empty:
-                return
-            work()
-
-    def _drop_submitted(self) -> None:
-        while True:
-            try:
-                self._outbox.get_nowait()
-            except queue.Empty:
-                return
-
-    def _expire_pending(self, now: float) -> None:
-        expired = 0
-        while self._pending and now - self._pending[0].sent_at > self.reply_timeout:
-            self._pending.popleft()
-            expired += 1
-        if expired:
-            self.status.error(diagnostics.ERROR_NO_REPLY, now, expired)
-            if self.polled:        # a half reply would corrupt the next one; streams resync alone
-                self.parser.reset()
-
-    def _handle(self, data: bytes) -> None:
-        stamp = self.now_msg()
-        stats = self.parser.stats
-        before = (stats.bytes_discarded, stats.checksum_errors, stats.framing_errors)
-        messages = self.parser.feed(data)
-        now = time.monotonic()
-        for kind, count in zip((diagnostics.ERROR_GARBAGE, diagnostics.ERROR_CHECKSUM,
-                                diagnostics.ERROR_FRAMING),
-                               (stats.bytes_discarded - before[0], stats.checksum_errors - before[1],
-                                stats.framing_errors - before[2])):
-            self.status.error(kind, now, count)
-        for message in messages:
-            self.status.frame(now)
-            request = self._pending.popleft() if self._pending and self.is_reply(message) else None
-            self.on_message(message, request, stamp)
+    def _on_link_message(self, message, request, stamp_ns: int) -> None:
+        self.on_message(message, request, Time(sec=stamp_ns // 1_000_000_000,
+                                               nanosec=stamp_ns % 1_000_000_000))
 
     # --- /diagnostics ------------------------------------------------------------------
-    def publish_diagnostics(self) -> None:
-        counters = self.transport.counters if self.transport is not None else None
+    def diagnostics_report(self) -> list:
+        """Return the device's DiagnosticStatus, named after the node."""
         extra = list(self.extra_diagnostics())
-        if counters is not None:
+        if self.parser is not None:
+            extra.append(('last_frame_error', self.parser.stats.last_error or 'none'))
+        if self.transport is not None:
+            counters = self.transport.counters
             extra += [('port', self.transport.port), ('bytes_read', counters.bytes_read),
                       ('bytes_written', counters.bytes_written)]
+        if self.link is not None:
+            counters = self.link.counters
+            extra += [('requests', counters.requests), ('replies', counters.replies),
+                      ('requests_unanswered', counters.no_reply)]
         report = self.status.report(time.monotonic(), extra)
-        message = DiagnosticArray()
-        message.header.stamp = self.now_msg()
-        message.status.append(DiagnosticStatus(
-            level=bytes((report.level,)), name=f'{self.get_name()}: {report.name}',
-            message=report.message, hardware_id=report.hardware_id,
-            values=[KeyValue(key=key, value=value) for key, value in report.values]))
-        self._diagnostics_publisher.publish(message)
+        return [ros_diagnostics.status(f'{self.get_name()}: {report.name}', report.level,
+                                       report.message, report.hardware_id, report.values)]
 
 
-def run_driver(node_class, args=None) -> None:
-    """The main() of a driver executable; a bad parameter exits with status 2."""
-    raise SystemExit(run_node(node_class, node_class.__name__, args))
+def main(node_class, args=None) -> None:
+    """Run a driver executable (a bad parameter exits with status 2)."""
+    runtime.main(node_class, node_class.__name__, args)

@@ -1,4 +1,5 @@
-"""Byte transport to one serial device: a device path, a pty, or any pyserial URL (``loop://``).
+"""
+Byte transport to one serial device: a device path, a pty, or any pyserial URL (``loop://``).
 
 No ROS here. A :class:`SerialTransport` opens, reads with a timeout, writes, closes and
 reopens its port, counts the bytes both ways, and turns every pyserial/OS failure into a
@@ -6,9 +7,9 @@ reopens its port, counts the bytes both ways, and turns every pyserial/OS failur
 pty's other side closing) surfaces as a TransportError from :meth:`read` or :meth:`write`;
 the caller closes and calls :meth:`open` again until it succeeds.
 """
+from dataclasses import dataclass
 import os
 import threading
-from dataclasses import dataclass
 
 import serial
 
@@ -40,7 +41,8 @@ def _is_url(port: str) -> bool:
 
 
 class SerialTransport:
-    """One serial port, opened with ``serial.serial_for_url``.
+    """
+    One serial port, opened with ``serial.serial_for_url``.
 
     ``timeout`` (s) bounds each :meth:`read`; ``write_timeout`` (s) bounds each write.
     Thread use: one thread reads while others write; open/close are serialised.
@@ -53,7 +55,8 @@ class SerialTransport:
         if int(baudrate) <= 0:
             raise ValueError(f"baudrate of '{port}' must be positive, got {baudrate}")
         if timeout <= 0 or write_timeout <= 0:
-            raise ValueError(f"timeouts of '{port}' must be positive, got {timeout} and {write_timeout}")
+            raise ValueError(f"timeouts of '{port}' must be positive, "
+                             f'got {timeout} and {write_timeout}')
         self.port = port
         self.baudrate = int(baudrate)
         self.timeout = float(timeout)
@@ -65,20 +68,23 @@ class SerialTransport:
 
     @property
     def is_open(self) -> bool:
+        """Whether the port is open."""
         return self._serial is not None
 
-    def open(self) -> None:
+    def open(self) -> None:  # noqa: A003 - the transport's verb, as pyserial's
         """Open the port (no-op if open); raise TransportError naming the port and the reason."""
         with self._lock:
             if self._serial is not None:
                 return
             if not _is_url(self.port) and not os.path.exists(self.port):
                 self.counters.open_failures += 1
-                raise TransportError(self.port, 'no such device (not plugged in, or the path is wrong)')
+                raise TransportError(self.port,
+                                     'no such device (not plugged in, or the path is wrong)')
             try:
                 handle = serial.serial_for_url(
                     self.port, baudrate=self.baudrate, timeout=self.timeout,
-                    write_timeout=self.write_timeout, exclusive=None if _is_url(self.port) else True)
+                    write_timeout=self.write_timeout,
+                    exclusive=None if _is_url(self.port) else True)
             except (serial.SerialException, OSError, ValueError) as error:
                 self.counters.open_failures += 1
                 raise TransportError(self.port, f'cannot open: {error}') from error
@@ -123,15 +129,6 @@ class SerialTransport:
             self.counters.io_errors += 1
             raise TransportError(self.port, f'write failed, device gone? ({error})') from error
         self.counters.bytes_written += len(data)
-
-    def reset_input(self) -> None:
-        """Drop bytes received but not read yet (before a request whose reply must be fresh)."""
-        handle = self._require_open()
-        try:
-            handle.reset_input_buffer()
-        except (serial.SerialException, OSError) as error:
-            self.counters.io_errors += 1
-            raise TransportError(self.port, f'flush failed, device gone? ({error})') from error
 
     def _check_still_present(self) -> None:
         """Raise if the port's path vanished or now names another device (udev link, pty link)."""

@@ -1,4 +1,5 @@
-"""wing_driver: ``wing/command`` -> Dynamixel Protocol 2.0 wing servo -> ``wing/state``.
+"""
+wing_driver: ``wing/command`` -> Dynamixel Protocol 2.0 wing servo -> ``wing/state``.
 
 Each poll (``rate_hz``) reads the control table from Torque Enable (64) to Present
 Position (132..135) in one Read and publishes ``wing/state``. A command inside
@@ -13,26 +14,31 @@ import math
 import time
 
 from buoy_msgs.msg import WingCommand, WingState
-from rcl_interfaces.msg import ParameterDescriptor
+from buoy_runtime.parameters import flag, floating, integer, require
 
-from . import diagnostics
-from .driver_base import ParameterError, SerialDriverNode, float_parameter, int_parameter, run_driver
+from . import diagnostics, driver_base
+from .link import reply_of
 from .protocols import dynamixel as dxl
 
 BLOCK_START = dxl.TORQUE_ENABLE[0]
 BLOCK_LENGTH = dxl.PRESENT_POSITION[0] + dxl.PRESENT_POSITION[1] - BLOCK_START
 FAULT_HARDWARE = 'hardware'
-HARDWARE_ERROR_NAMES = ((dxl.HW_ERROR_INPUT_VOLTAGE, 'input voltage'), (dxl.HW_ERROR_OVERHEATING, 'overheating'),
-                        (dxl.HW_ERROR_ENCODER, 'encoder'), (dxl.HW_ERROR_ELECTRICAL_SHOCK, 'electrical shock'),
+HARDWARE_ERROR_NAMES = ((dxl.HW_ERROR_INPUT_VOLTAGE, 'input voltage'),
+                        (dxl.HW_ERROR_OVERHEATING, 'overheating'),
+                        (dxl.HW_ERROR_ENCODER, 'encoder'),
+                        (dxl.HW_ERROR_ELECTRICAL_SHOCK, 'electrical shock'),
                         (dxl.HW_ERROR_OVERLOAD, 'overload'))
 MAX_PROFILE_VELOCITY = 32767
 
 
 def hardware_error_text(bits: int) -> str:
+    """Name the Hardware Error Status bits set in ``bits`` ('none' if none)."""
     return ', '.join(name for bit, name in HARDWARE_ERROR_NAMES if bits & bit) or 'none'
 
 
-class WingDriver(SerialDriverNode):
+class WingDriver(driver_base.SerialDriverNode):
+    """wing/command -> Dynamixel servo -> wing/state."""
+
     node_name = 'wing_driver'
     device = 'wing'
     default_frame = 'wing_link'
@@ -40,21 +46,22 @@ class WingDriver(SerialDriverNode):
     default_rate_hz = 20.0
     max_rate_hz = 100.0
     reply_timeout = 0.05
+    live_parameters = ('angle_offset', 'default_rate', 'recover_on_command')
 
-    def declare_device_parameters(self) -> None:
-        self.declare_parameter('servo_id', 1, int_parameter('Dynamixel ID of the wing servo', 0, dxl.MAX_ID))
-        self.declare_parameter('min_angle', -math.pi / 2, float_parameter(
-            'Lowest accepted alpha_w, rad', -math.pi, math.pi))
-        self.declare_parameter('max_angle', math.pi / 2, float_parameter(
-            'Highest accepted alpha_w, rad', -math.pi, math.pi))
-        self.declare_parameter('angle_offset', 0.0, float_parameter(
-            'Servo shaft angle at alpha_w = 0 (calibration), rad', -math.pi, math.pi))
-        self.declare_parameter('default_rate', 1.0, float_parameter(
-            'Slew rate when a command gives max_rate 0, rad/s', 0.01, 6.0))
-        self.declare_parameter('recover_on_command', True, ParameterDescriptor(
-            description='Reboot the servo to clear a latched hardware error when the next command arrives'))
+    device_parameters = (
+        integer('servo_id', 1, 'Dynamixel ID of the wing servo', 0, dxl.MAX_ID),
+        floating('min_angle', -math.pi / 2, 'Lowest accepted alpha_w, rad', -math.pi, math.pi),
+        floating('max_angle', math.pi / 2, 'Highest accepted alpha_w, rad', -math.pi, math.pi),
+        floating('angle_offset', 0.0, 'Servo shaft angle at alpha_w = 0 (calibration), rad',
+                 -math.pi, math.pi),
+        floating('default_rate', 1.0, 'Slew rate when a command gives max_rate 0, rad/s',
+                 0.01, 6.0),
+        flag('recover_on_command', True, 'Reboot the servo to clear a latched hardware error '
+             'when the next command arrives'),
+    )
 
     def read_device_parameters(self) -> None:
+        """Read the servo id, the angle limits and offset (rad, min below max) and the rates."""
         value = self.get_parameter
         self.servo_id = value('servo_id').value
         self.min_angle = value('min_angle').value
@@ -62,54 +69,55 @@ class WingDriver(SerialDriverNode):
         self.angle_offset = value('angle_offset').value
         self.default_rate = value('default_rate').value
         self.recover_on_command = value('recover_on_command').value
-        self.frame_id = value('frame_id').value
-        if not self.min_angle < self.max_angle:
-            raise ParameterError(f"parameter 'min_angle' ({self.min_angle}) must be below "
-                                 f"'max_angle' ({self.max_angle})")
-        if value('rate_hz').value <= 0:
-            raise ParameterError("parameter 'rate_hz' must be > 0: the servo only answers polls")
-        self.hardware_error = 0
+        require(self.min_angle < self.max_angle, 'min_angle',
+                f"({self.min_angle}) must be below 'max_angle' ({self.max_angle})")
 
     def make_parser(self):
-        return dxl.DynamixelParser()
+        """Return the Dynamixel parser that checks the state block read at each poll."""
+        return dxl.DynamixelParser(read_block=(BLOCK_START, BLOCK_LENGTH))
 
     def create_interfaces(self) -> list:
+        """wing/state and wing/command."""
+        self.hardware_error = 0
         self.state_publisher = self.create_lifecycle_publisher(WingState, 'wing/state', 10)
-        self.command_subscription = self.create_subscription(WingCommand, 'wing/command', self.on_command, 10)
+        self.command_subscription = self.create_subscription(
+            WingCommand, 'wing/command', self.on_command, 10)
         return [self.state_publisher, self.command_subscription]
 
     # --- servo requests (I/O thread) ---------------------------------------------------
     def _request(self, packet, kind: str) -> None:
-        self.send(dxl.encode(packet), kind)
+        """Send ``packet``; the servo's next status packet answers it."""
+        self.request(dxl.encode(packet), kind, reply_of(
+            dxl.StatusPacket, where=lambda status: status.dxl_id == self.servo_id))
 
     def on_connected(self) -> None:
+        """Enable the torque."""
         self._request(dxl.write(self.servo_id, dxl.TORQUE_ENABLE, 1), 'torque on')
 
-    def poll(self, now: float) -> None:
+    def poll(self) -> None:
+        """Read the control table block from Torque Enable to Present Position."""
         self._request(dxl.read(self.servo_id, (BLOCK_START, 1), BLOCK_LENGTH), 'state')
 
     def _move(self, angle: float, rate: float) -> None:
         if self.hardware_error and self.recover_on_command:
+            errors = hardware_error_text(self.hardware_error)
             self.get_logger().warning(f'rebooting the servo to clear hardware error '
-                                      f'({hardware_error_text(self.hardware_error)}) before moving')
+                                      f'({errors}) before moving')
             self._request(dxl.reboot(self.servo_id), 'reboot')
             self._request(dxl.write(self.servo_id, dxl.TORQUE_ENABLE, 1), 'torque on')
         velocity = min(MAX_PROFILE_VELOCITY, max(1, round(rate / dxl.VELOCITY_UNIT)))
         self._request(dxl.write(self.servo_id, dxl.PROFILE_VELOCITY, velocity), 'profile velocity')
-        self._request(dxl.write(self.servo_id, dxl.GOAL_POSITION,
-                                dxl.position_from_angle(angle + self.angle_offset)), 'goal position')
+        goal = dxl.position_from_angle(angle + self.angle_offset)
+        self._request(dxl.write(self.servo_id, dxl.GOAL_POSITION, goal), 'goal position')
 
     # --- ROS side ----------------------------------------------------------------------
     def on_command(self, command: WingCommand) -> None:
-        if not self.is_active:
-            self.get_logger().warning('wing command ignored: the driver is not active', throttle_duration_sec=5.0)
+        """Move to a command inside the limits; refuse any other."""
+        if not self.accepts_commands('wing command'):
             return
         problem = self.check_command(command)
         if problem:
-            self.get_logger().warning(f'wing command refused: {problem}')
-            now = time.monotonic()
-            self.status.error(diagnostics.ERROR_REFUSED, now)
-            self.status.warn(f'command refused: {problem}', now)
+            self.refuse('wing command', problem)
             return
         rate = command.max_rate if command.max_rate > 0 else self.default_rate
         self.submit(lambda: self._move(command.angle, rate))
@@ -120,14 +128,16 @@ class WingDriver(SerialDriverNode):
             return f'angle {command.angle} / max_rate {command.max_rate} not finite'
         if not self.min_angle <= command.angle <= self.max_angle:
             return (f'angle {math.degrees(command.angle):.1f} deg outside the limits '
-                    f'[{math.degrees(self.min_angle):.1f}, {math.degrees(self.max_angle):.1f}] deg')
+                    f'[{math.degrees(self.min_angle):.1f}, '
+                    f'{math.degrees(self.max_angle):.1f}] deg')
         if command.max_rate < 0:
             return f'max_rate {command.max_rate} rad/s is negative'
         return ''
 
     def on_message(self, message, request, stamp) -> None:
+        """Count a servo error; publish the answer to a state read."""
         now = time.monotonic()
-        if not isinstance(message, dxl.StatusPacket) or message.id != self.servo_id:
+        if not isinstance(message, dxl.StatusPacket) or message.dxl_id != self.servo_id:
             return
         if message.error_number:
             self.status.error(diagnostics.ERROR_DEVICE, now)
@@ -139,13 +149,15 @@ class WingDriver(SerialDriverNode):
         self.publish_state(message.params, stamp)
 
     def publish_state(self, block: bytes, stamp) -> None:
+        """wing/state of a control table block; a hardware error is an ERROR on /diagnostics."""
         def item(control):
             address, size = control
             offset = address - BLOCK_START
             return dxl.unpack_value(block[offset:offset + size], size)
         self.hardware_error = item(dxl.HARDWARE_ERROR_STATUS)
         if self.hardware_error:
-            self.status.set_fault(FAULT_HARDWARE, f'servo hardware error: {hardware_error_text(self.hardware_error)}'
+            self.status.set_fault(FAULT_HARDWARE, 'servo hardware error: '
+                                  f'{hardware_error_text(self.hardware_error)}'
                                   ' (torque off)')
         else:
             self.status.clear_fault(FAULT_HARDWARE)
@@ -161,8 +173,10 @@ class WingDriver(SerialDriverNode):
         self.state_publisher.publish(state)
 
     def extra_diagnostics(self) -> list:
+        """Return the servo's hardware errors, named."""
         return [('hardware_error', hardware_error_text(self.hardware_error))]
 
 
 def main(args=None):
-    run_driver(WingDriver, args)
+    """Run the wing_driver executable."""
+    driver_base.main(WingDriver, args)

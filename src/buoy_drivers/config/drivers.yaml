@@ -10,6 +10,7 @@ depth_driver:
     rate_hz: 10.0               # polls of channel P1 per second
     timeout: 1.0                # s of silence before STALE
     reconnect_period: 0.2       # s between attempts to reopen a lost port
+    startup_grace: 10.0          # s a missing port at start-up is normal (INFO), then ERROR
     warn_hold: 5.0              # s an error keeps the status at WARN
     hardware_id: depth
     frame_id: pressure_link
@@ -28,6 +29,7 @@ imu_driver:
     rate_hz: 50.0               # VN-100 async output rate: 1 2 4 5 10 20 25 40 50 100 200
     timeout: 1.0
     reconnect_period: 0.2
+    startup_grace: 10.0
     warn_hold: 5.0
     hardware_id: imu
     frame_id: imu_link
@@ -43,6 +45,7 @@ hull_driver:
     rate_hz: 2.0                # streaming rate set on the board, 0..10 Hz
     timeout: 2.0
     reconnect_period: 0.2
+    startup_grace: 10.0
     warn_hold: 5.0
     hardware_id: hull
     frame_id: hull_link
@@ -58,6 +61,7 @@ wing_driver:
     rate_hz: 20.0               # state polls per second (wing/state rate)
     timeout: 1.0
     reconnect_period: 0.2
+    startup_grace: 10.0
     warn_hold: 5.0
     hardware_id: wing
     frame_id: wing_link
@@ -76,6 +80,7 @@ ballast_driver:
     rate_hz: 5.0                # streaming rate set on the controller, 0..20 Hz
     timeout: 1.0
     reconnect_period: 0.2
+    startup_grace: 10.0
     warn_hold: 5.0
     hardware_id: ballast
     frame_id: ballast_link

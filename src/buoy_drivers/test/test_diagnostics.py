@@ -1,9 +1,8 @@
 """DeviceStatus on its own: levels, counts, frame rate (no ROS)."""
 import threading
 
-import pytest
-
 from buoy_drivers import diagnostics as d
+import pytest
 
 
 def connected_status(now=0.0, **kwargs):
@@ -59,10 +58,20 @@ def test_errors_warn_for_the_hold_time_with_counts_by_kind():
     assert report.value('errors_checksum') == '3'
     assert report.value('errors_garbage_bytes') == '17'
     assert report.value('errors_total') == '20'
+    assert report.message == 'garbage_bytes errors: 17 (20 errors of all kinds)', \
+        'the message counts the latest kind, and says what the total counts'
     for t in (0.9, 1.5, 2.1):
         status.frame(t)
     assert status.report(2.3).level == d.OK, 'warning must end warn_hold after the last error'
     assert status.report(2.3).value('errors_checksum') == '3', 'counts are totals, they stay'
+
+
+def test_the_warning_names_the_latest_kind_with_its_own_count():
+    status = connected_status()
+    status.frame(0.0)
+    status.error(d.ERROR_GARBAGE, 0.1, 17)
+    status.error(d.ERROR_CHECKSUM, 0.2, 3)
+    assert status.report(0.3).message == 'checksum errors: 3 (20 errors of all kinds)'
 
 
 def test_zero_count_is_not_an_error():
@@ -112,7 +121,8 @@ def test_reconnection_counts_and_restarts_the_stale_timer():
     status.frame(0.0)
     status.disconnected(0.5, 'gone')
     status.connected(5.0)
-    assert status.report(5.5).level == d.OK, 'a fresh connection gets stale_after to deliver a frame'
+    assert status.report(5.5).level == d.OK, \
+        'a fresh connection gets stale_after to deliver a frame'
     assert status.report(5.5).value('connections') == '2'
     assert status.report(6.5).level == d.STALE
 

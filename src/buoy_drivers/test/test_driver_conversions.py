@@ -1,17 +1,20 @@
 """Pressure->depth and NED/FRD->ENU/FLU conversions of the drivers (no ROS)."""
 import math
 
-import pytest
-
 from buoy_drivers import conversions as c
+import pytest
 
 G = 9.80665
 
 
 def test_depth_is_zero_at_the_surface_and_one_metre_per_rho_g():
     assert c.depth_from_pressure(101325.0, 101325.0, 1025.0, G) == 0.0
-    assert c.depth_from_pressure(101325.0 + 1025.0 * G * 3.5, 101325.0, 1025.0, G) == pytest.approx(3.5)
-    assert c.depth_from_pressure(101000.0, 101325.0, 1025.0, G) < 0, 'above the surface is negative depth'
+    assert c.depth_from_pressure(
+        101325.0 + 1025.0 * G * 3.5, 101325.0, 1025.0, G
+    ) == pytest.approx(3.5)
+    assert (
+        c.depth_from_pressure(101000.0, 101325.0, 1025.0, G) < 0
+    ), 'above the surface is negative depth'
     assert c.depth_variance((1025.0 * G) ** 2, 1025.0, G) == pytest.approx(1.0)
 
 

@@ -1,9 +1,8 @@
 """Dynamixel Protocol 2.0 codec against the packets printed in the ROBOTIS e-Manual."""
 import math
 
-import pytest
-
 from buoy_drivers.protocols import dynamixel as dxl
+import pytest
 
 # ROBOTIS e-Manual, DYNAMIXEL Protocol 2.0, "Instruction Details" examples (ID 1, XM430-W210).
 PING = bytes.fromhex('FF FF FD 00 01 03 00 01 19 4E')
@@ -60,7 +59,8 @@ def test_garbage_and_false_header_resynchronise():
 
 def test_truncated_packet_before_a_good_one():
     parser = dxl.DynamixelParser()
-    assert parser.feed(READ_STATUS[:9] + PING_STATUS) == [dxl.StatusPacket(1, 0, bytes([6, 4, 0x26]))]
+    assert parser.feed(READ_STATUS[:9] + PING_STATUS) == [
+        dxl.StatusPacket(1, 0, bytes([6, 4, 0x26]))]
     assert parser.stats.framing_errors == 1
 
 
@@ -74,3 +74,42 @@ def test_packet_split_across_reads():
     parser = dxl.DynamixelParser()
     assert parser.feed(READ_STATUS[:3]) == []
     assert parser.feed(READ_STATUS[3:]) == [dxl.StatusPacket(1, 0, bytes([0xA6, 0, 0, 0]))]
+
+
+BLOCK_START, BLOCK_LENGTH = dxl.TORQUE_ENABLE[0], 72      # the wing driver's Read: 64..135
+
+
+def _block(**items) -> bytes:
+    block = bytearray(BLOCK_LENGTH)
+    values = {'TORQUE_ENABLE': 1, 'GOAL_POSITION': 2048, 'PRESENT_POSITION': 2040,
+              'PRESENT_VELOCITY': -12, 'PROFILE_VELOCITY': 40}
+    values.update(items)
+    for name, value in values.items():
+        address, size = getattr(dxl, name)
+        block[address - BLOCK_START:address - BLOCK_START + size] = dxl.pack_value(value, size)
+    return bytes(block)
+
+
+@pytest.mark.parametrize('items, problem', [
+    ({}, ''),
+    ({'HARDWARE_ERROR_STATUS': dxl.HW_ERROR_OVERLOAD}, ''),
+    ({'PRESENT_VELOCITY': 1023, 'GOAL_POSITION': -1048575}, ''),
+    ({'MOVING': 2}, 'item 122 = 2 outside 0..1'),
+    ({'TORQUE_ENABLE': 7}, 'item 64 = 7 outside 0..1'),
+    ({'PRESENT_VELOCITY': -1024}, 'item 128 = -1024 outside -1023..1023'),
+    ({'GOAL_POSITION': 2000000}, 'item 116'),
+    ({'HARDWARE_ERROR_STATUS': 0x02}, 'undefined bits'),
+])
+def test_read_block_values_outside_the_xm430_table_are_counted_not_returned(items, problem):
+    parser = dxl.DynamixelParser(read_block=(BLOCK_START, BLOCK_LENGTH))
+    packet = dxl.StatusPacket(1, 0, _block(**items))
+    out = parser.feed(dxl.encode(packet) + WRITE_STATUS)
+    assert out == ([] if problem else [packet]) + [dxl.StatusPacket(1, 0, b'')]
+    assert parser.stats.range_errors == bool(problem) and problem in parser.stats.last_error
+
+
+def test_only_status_packets_of_the_block_length_are_checked():
+    parser = dxl.DynamixelParser(read_block=(BLOCK_START, BLOCK_LENGTH))
+    assert parser.feed(READ_STATUS + PING_STATUS) == [
+        dxl.StatusPacket(1, 0, bytes([0xA6, 0, 0, 0])),
+        dxl.StatusPacket(1, 0, bytes([6, 4, 0x26]))]

@@ -1,10 +1,9 @@
 """Keller Series 30 bus codec: published frames, round trips, resynchronisation."""
 import struct
 
-import pytest
-
 from buoy_drivers.protocols import keller
 from buoy_drivers.protocols.checksums import crc16_modbus
+import pytest
 
 # Frames as sent to a Series 30 transmitter at the transparent address 250 (see README: sources).
 F48_REQUEST = bytes([0xFA, 0x30, 0x04, 0x43])
@@ -76,7 +75,8 @@ def test_split_delivery_waits_for_the_rest():
 
 def test_unknown_function_request_is_framed_by_crc():
     frame = keller.encode(keller.UnknownRequest(1, 30, b'\x05'))
-    assert keller.KellerParser(keller.ROLE_DEVICE).feed(frame) == [keller.UnknownRequest(1, 30, b'\x05')]
+    assert keller.KellerParser(keller.ROLE_DEVICE).feed(frame) == [
+        keller.UnknownRequest(1, 30, b'\x05')]
 
 
 def test_bad_role_is_refused_by_name():
@@ -85,10 +85,41 @@ def test_bad_role_is_refused_by_name():
 
 
 def test_garbage_with_a_chance_crc_match_does_not_swallow_the_requests_after_it():
-    """As fuzzing found: four bytes of garbage naming an unimplemented function whose CRC happens
-    to match across the two real requests after them; the real requests must win."""
+    """
+    Let the real requests win over garbage whose CRC matches by chance.
+
+    As fuzzing found: four bytes of garbage naming an unimplemented function whose CRC
+    happens to match across the two real requests after them.
+    """
     request = keller.encode(keller.ReadChannelRequest(1, 1))
     garbage = bytes.fromhex('c401810c')
     assert keller._crc_ok(garbage + request + request[:3] + request[3:5])   # the chance match
     parser = keller.KellerParser(keller.ROLE_DEVICE)
     assert parser.feed(garbage + request + request) == [keller.ReadChannelRequest(1, 1)] * 2
+
+
+@pytest.mark.parametrize('value, accepted', [
+    (0.0, True), (1.25, True), (30.0, True), (-0.01, False), (30.5, False), (1e6, False),
+    (float('nan'), False), (float('inf'), False), (float('-inf'), False),
+])
+def test_p1_readings_outside_the_transmitter_range_are_counted_not_returned(value, accepted):
+    parser = keller.KellerParser(keller.ROLE_HOST, keller.P1_PAA_33X_30_BAR)
+    reply = keller.ReadChannelResponse(1, value, 0)
+    out = parser.feed(keller.encode(reply))
+    assert (out == [reply]) == accepted
+    assert parser.stats.range_errors == (0 if accepted else 1)
+    assert parser.stats.frames == len(out)
+    if not accepted:
+        assert 'F73 value' in parser.stats.last_error
+
+
+def test_without_a_range_only_non_finite_values_are_refused():
+    parser = keller.KellerParser(keller.ROLE_HOST)
+    assert parser.feed(keller.encode(keller.ReadChannelResponse(1, 500.0, 0)))
+    assert parser.feed(keller.encode(keller.ReadChannelResponse(1, float('nan'), 0))) == []
+    assert parser.stats.range_errors == 1
+
+
+def test_a_reading_range_is_for_the_host_role():
+    with pytest.raises(ValueError, match='host role'):
+        keller.KellerParser(keller.ROLE_DEVICE, keller.P1_PAA_33X_30_BAR)

@@ -1,11 +1,10 @@
 """VN-100 ASCII codec against the frames printed in the VN-100 User Manual (UM001)."""
 import math
 
-import pytest
-
 from buoy_drivers.protocols import vn100
-from buoy_drivers.protocols.ascii_line import CHECKSUM_CRC16, LineFramer, encode_sentence
+from buoy_drivers.protocols.ascii_line import CHECKSUM_CRC16, encode_sentence, LineFramer
 from buoy_drivers.protocols.checksums import crc16_ccitt, xor8
+import pytest
 
 # UM001 section 7.2.3 (register 27, YMR): example read-register response.
 YMR_REGISTER_EXAMPLE = (b'$VNRRG,27,+006.380,+000.023,-001.953,+1.0640,-0.2531,+3.0614,+00.005,'
@@ -50,7 +49,8 @@ def test_async_ymr_round_trip():
 
 
 def test_device_role_parses_manual_write_and_error_examples():
-    assert vn100.Vn100Parser(vn100.ROLE_DEVICE).feed(ADOR_EXAMPLE) == [vn100.WriteRegister(6, ('0',))]
+    assert vn100.Vn100Parser(vn100.ROLE_DEVICE).feed(ADOR_EXAMPLE) == [
+        vn100.WriteRegister(6, ('0',))]
     assert vn100.Vn100Parser(vn100.ROLE_HOST).feed(ERROR_EXAMPLE) == [vn100.ErrorReply(3)]
     assert vn100.ErrorReply(3).name == 'invalid checksum'
     assert vn100.encode(vn100.WriteRegister(6, ('0',))) == ADOR_EXAMPLE
@@ -81,4 +81,47 @@ def test_truncated_line_then_good_line():
 def test_wrong_field_count_is_counted_not_raised():
     parser = vn100.Vn100Parser()
     assert parser.feed(encode_sentence(('VNYMR', '1', '2'))) == []
-    assert parser.stats.framing_errors == 1
+    assert parser.stats.format_errors == 1 and 'YMR needs 12' in parser.stats.last_error
+
+
+def _ymr_values(**changes):
+    values = list(YMR_REGISTER_EXAMPLE.split(b'*')[0].decode().split(',')[2:])
+    names = [field.name for field in vn100.YMR_FIELDS]
+    for name, text in changes.items():
+        values[names.index(name.replace('_', ' '))] = text
+    return values
+
+
+@pytest.mark.parametrize('changes, kind, named', [
+    ({'yaw': '+6.380'}, 'format', "yaw '+6.380'"),
+    ({'yaw': '006.380'}, 'format', 'yaw'),
+    ({'yaw': '+006.38'}, 'format', 'yaw'),
+    ({'yaw': '+190.000'}, 'range', 'yaw +190.000 deg outside -180..180 deg'),
+    ({'pitch': '-090.001'}, 'range', 'pitch'),
+    ({'roll': '+nan.000'}, 'format', 'roll'),
+    ({'mag_x': '+10.0000'}, 'format', 'mag x'),
+    ({'accel_z': '-9.758'}, 'format', 'accel z'),
+    ({'accel_z': '-000.005'}, 'format', 'accel z'),
+    ({'accel_z': '-200.000'}, 'range', 'accel z -200.000 m/s^2 outside'),
+    ({'gyro_y': '+40.000000'}, 'range', 'gyro y'),
+    ({'gyro_y': '+0.00045'}, 'format', 'gyro y'),
+    ({'gyro_y': '+0.000_450'}, 'format', 'gyro y'),
+])
+def test_ymr_fields_are_read_exactly_as_printed_and_range_checked(changes, kind, named):
+    parser = vn100.Vn100Parser()
+    good = vn100.encode(vn100.RegisterReply('RRG', 27, tuple(_ymr_values())))
+    assert good == YMR_REGISTER_EXAMPLE
+    bad = encode_sentence(('VNYMR',) + tuple(_ymr_values(**changes)))
+    assert parser.feed(bad) == []
+    assert parser.stats.error_counts()[kind] == 1 and named in parser.stats.last_error
+    assert len(parser.feed(encode_sentence(('VNYMR',) + tuple(_ymr_values())))) == 1
+
+
+@pytest.mark.parametrize('fields, kind', [
+    (('VNERR', '3'), 'format'), (('VNERR', '00'), 'range'), (('VNERR', '+03'), 'format'),
+    (('VNRRG', ' 27'), 'format'), (('VNRRG', '300'), 'range'), (('VNRRG', '-1'), 'format'),
+])
+def test_register_numbers_and_error_codes(fields, kind):
+    parser = vn100.Vn100Parser()
+    assert parser.feed(encode_sentence(fields)) == []
+    assert parser.stats.error_counts()[kind] == 1

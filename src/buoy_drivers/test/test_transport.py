@@ -2,9 +2,8 @@
 import os
 import tty
 
-import pytest
-
 from buoy_drivers.transport import SerialTransport, TransportError
+import pytest
 
 
 @pytest.fixture
@@ -114,9 +113,9 @@ def test_second_open_is_a_noop_and_close_is_idempotent():
 
 
 @pytest.mark.parametrize('kwargs, message', [
-    (dict(port=''), 'port must be a non-empty'),
-    (dict(port='loop://', baudrate=0), 'baudrate'),
-    (dict(port='loop://', timeout=0.0), 'timeouts'),
+    ({'port': ''}, 'port must be a non-empty'),
+    ({'port': 'loop://', 'baudrate': 0}, 'baudrate'),
+    ({'port': 'loop://', 'timeout': 0.0}, 'timeouts'),
 ])
 def test_bad_arguments_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):

@@ -1,4 +1,7 @@
-"""`bag info|plot|export|recover BAG`: inspect, plot, export and repair bags without ROS running.
+"""
+`bag info|plot|summary|export|recover BAG`: inspect, summarise, plot, export, repair bags.
+
+No ROS needs to be running.
 
 Exit codes: 0 everything fine; 1 a problem with the input (each on one stderr line naming the
 file; everything readable is still shown / written); 2 usage.
@@ -6,18 +9,20 @@ file; everything readable is still shown / written); 2 usage.
 import argparse
 import csv
 import datetime
-import sys
+import json
 from pathlib import Path
+import sys
 
 from .decode import DecodeError, Decoders, flatten
 from .reader import BagError, BagReader
 from .recover import recover_bag
+from .summary import format_summary, summarize
 
 
 def _stamp(ns):
     moment = datetime.datetime.fromtimestamp(ns / 1e9, tz=datetime.timezone.utc)
     return (f"{moment.strftime('%b %d %Y %H:%M:%S')}.{ns % 1_000_000_000:09d} UTC "
-            f"({ns // 1_000_000_000}.{ns % 1_000_000_000:09d})")
+            f'({ns // 1_000_000_000}.{ns % 1_000_000_000:09d})')
 
 
 def _size(nbytes):
@@ -29,7 +34,7 @@ def _size(nbytes):
 
 
 def info_text(reader):
-    """What `ros2 bag info` shows, from the files' real contents."""
+    """Return what `ros2 bag info` shows, from the files' real contents."""
     scans = reader.scans()
     topics, counts, _ = reader.topics(scans)
     firsts = [s.first_time for s in scans if s.first_time is not None]
@@ -58,6 +63,7 @@ def info_text(reader):
 
 
 def csv_name(topic):
+    """Return the CSV file name of ``topic`` ('/a/b' -> 'a.b.csv')."""
     return topic.strip('/').replace('/', '.') + '.csv'
 
 
@@ -86,7 +92,12 @@ def export_csv(reader, out_dir):
                 writers[message.topic].writeheader()
                 rows[message.topic] = 0
             writers[message.topic].writerow(
-                {'log_time_ns': message.log_time, 'publish_time_ns': message.publish_time, **fields})
+                {
+                    'log_time_ns': message.log_time,
+                    'publish_time_ns': message.publish_time,
+                    **fields,
+                }
+            )
             rows[message.topic] += 1
     finally:
         for stream in files.values():
@@ -101,12 +112,14 @@ def _report_problems(reader_problems):
 
 
 def run_info(args):
+    """``bag info``: print duration, topics, types and counts."""
     reader = BagReader(args.bag)
     print(info_text(reader))
     return _report_problems(reader.problems)
 
 
 def run_export(args):
+    """``bag export``: write one CSV file per topic into ``--csv``."""
     reader = BagReader(args.bag)
     for topic, count in sorted(export_csv(reader, args.csv).items()):
         print(f'{Path(args.csv) / csv_name(topic)}: {count} rows')
@@ -114,7 +127,8 @@ def run_export(args):
 
 
 def run_plot(args):
-    from .plot import plot_bag   # matplotlib is loaded only for plots
+    """``bag plot``: write the PNG figures into ``--out``."""
+    from .plot import plot_bag  # matplotlib is loaded only for plots
     reader = BagReader(args.bag)
     written, notes = plot_bag(reader, args.out)
     for path in written:
@@ -124,12 +138,27 @@ def run_plot(args):
     return _report_problems(reader.problems)
 
 
+def run_summary(args):
+    """``bag summary``: print what the mission did (and ``--json`` it)."""
+    reader = BagReader(args.bag)
+    summary = summarize(reader)
+    print(format_summary(summary))
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary, indent=2) + '\n')
+        print(f'{args.json}: written')
+    return _report_problems(reader.problems)
+
+
 def run_recover(args):
+    """``bag recover``: rewrite damaged files and the metadata."""
     report = recover_bag(args.bag)
     for problem in report.problems:
         print(f'bag: found: {problem}', file=sys.stderr)
     for name, count in report.rewritten.items():
-        print(f'{name}: rewritten whole, {count} messages recovered (original kept as {name}.damaged)')
+        print(
+            f'{name}: rewritten whole, {count} messages recovered '
+            f'(original kept as {name}.damaged)'
+        )
     if report.metadata_written:
         print(f'{Path(args.bag) / "metadata.yaml"}: rewritten from the files')
     if not report.changed:
@@ -138,6 +167,7 @@ def run_recover(args):
 
 
 def parser():
+    """Return the argument parser of the ``bag`` command and its subcommands."""
     top = argparse.ArgumentParser(prog='bag', description=__doc__.splitlines()[0])
     commands = top.add_subparsers(dest='command', required=True)
     info = commands.add_parser('info', help='duration, topics, types and message counts')
@@ -151,6 +181,10 @@ def parser():
     export.add_argument('bag', help='bag directory or .mcap file')
     export.add_argument('--csv', required=True, metavar='DIR', help='output directory')
     export.set_defaults(run=run_export)
+    summary = commands.add_parser('summary', help='what a mission did: phases, depth, yos, aborts')
+    summary.add_argument('bag', help='bag directory or .mcap file')
+    summary.add_argument('--json', metavar='FILE', help='also write the summary as JSON')
+    summary.set_defaults(run=run_summary)
     recover = commands.add_parser('recover', help='make a bag whole after a crash or power cut')
     recover.add_argument('bag', help='bag directory or .mcap file')
     recover.set_defaults(run=run_recover)
@@ -158,6 +192,7 @@ def parser():
 
 
 def main(argv=None):
+    """Run the ``bag`` command; return the exit status (1 on a bag error)."""
     args = parser().parse_args(argv)
     try:
         return args.run(args)

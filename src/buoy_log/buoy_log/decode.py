@@ -1,7 +1,9 @@
 """Decoding recorded CDR with the definition stored in the bag (no ROS install needed)."""
 import json
 
-from mcap_ros2._dynamic import generate_dynamic
+from mcap.records import Schema
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap_ros2.decoder import DecoderFactory
 
 
 class DecodeError(ValueError):
@@ -13,21 +15,26 @@ class Decoders:
 
     def __init__(self, definitions):
         self.definitions = definitions    # type name -> ros2msg full text
+        self._factory = DecoderFactory()
         self._decoders = {}
 
     def decoder(self, type_name):
+        """Return the CDR decoder of ``type_name`` from the bag's definitions."""
         if type_name not in self._decoders:
             text = self.definitions.get(type_name)
             if not text:
                 raise DecodeError(f"message type '{type_name}' has no definition in the bag")
             try:
-                self._decoders[type_name] = generate_dynamic(type_name, text)[type_name]
+                schema = Schema(id=len(self._decoders) + 1, name=type_name,
+                                encoding=SchemaEncoding.ROS2, data=text.encode())
+                self._decoders[type_name] = self._factory.decoder_for(MessageEncoding.CDR, schema)
             except Exception as error:  # the parser raises several kinds on bad text
                 raise DecodeError(f"definition of '{type_name}' in the bag is unusable: {error}") \
                     from error
         return self._decoders[type_name]
 
     def decode(self, type_name, data):
+        """Decode one CDR message of ``type_name``; DecodeError if it does not."""
         decoder = self.decoder(type_name)
         try:
             return decoder(data)
@@ -40,7 +47,7 @@ def _is_message(value):
 
 
 def _plain(value):
-    """A decoded value as JSON-ready plain data."""
+    """Return a decoded value as JSON-ready plain data."""
     if _is_message(value):
         return {name: _plain(getattr(value, name)) for name in value.__slots__}
     if isinstance(value, (list, tuple)):

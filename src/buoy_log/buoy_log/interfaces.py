@@ -1,4 +1,5 @@
-"""Message definitions and type hashes of installed interfaces, found through the ament index.
+"""
+Message definitions and type hashes of installed interfaces, found through the ament index.
 
 The full definition text is assembled exactly as rosbag2 (Jazzy) does for its `ros2msg`
 schemas: the type's own `.msg` text, then for each dependency not yet emitted, in sorted
@@ -6,11 +7,11 @@ order and depth first, a newline, a line of 80 `=`, a line `MSG: <dependency as 
 and that dependency's text. The RIHS01 type hash is the one rosidl generated at build time
 into `share/<package>/msg/<Name>.json`.
 """
+from dataclasses import dataclass
 import json
 import os
-import re
-from dataclasses import dataclass
 from pathlib import Path
+import re
 
 DELIMITER = '=' * 80 + '\n'
 TYPE_NAME = re.compile(r'^([a-zA-Z0-9_]+)/(?:msg/)?([a-zA-Z0-9_]+)$')
@@ -70,7 +71,7 @@ class DefinitionStore:
         self._definitions = {}
 
     def share_directory(self, package):
-        """The share/<package> directory of the first prefix that registers the package."""
+        """Return the share/<package> directory of the first prefix that registers the package."""
         for prefix in self.prefixes:
             marker = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / package
             if marker.exists():
@@ -80,7 +81,7 @@ class DefinitionStore:
             f"({os.pathsep.join(str(p) for p in self.prefixes) or 'empty'})")
 
     def msg_text(self, type_name):
-        """The .msg file text of one type, unchanged."""
+        """Return the .msg file text of one type, unchanged."""
         package, name = split_type_name(type_name)
         key = (package, name)
         if key not in self._texts:
@@ -91,7 +92,7 @@ class DefinitionStore:
         return self._texts[key]
 
     def full_text(self, type_name):
-        """The rosbag2 `ros2msg` schema text of a type, dependencies included."""
+        """Return the rosbag2 `ros2msg` schema text of a type, dependencies included."""
         emitted = set()
 
         def append(dependency_name):
@@ -122,7 +123,7 @@ class DefinitionStore:
         return ''
 
     def definition(self, type_name):
-        """MessageDefinition of a type (cached)."""
+        """Return the MessageDefinition of a type (cached)."""
         wanted = canonical_type_name(type_name)
         if wanted not in self._definitions:
             self._definitions[wanted] = MessageDefinition(

@@ -1,15 +1,21 @@
-"""rosbag2 bag metadata (version 9, as Jazzy writes it): metadata.yaml and the MCAP `rosbag2` record."""
-import os
+"""
+rosbag2 bag metadata (version 9, as Jazzy writes it).
+
+Metadata.yaml and the MCAP `rosbag2` record.
+"""
+
 from dataclasses import dataclass, field
+import os
 from pathlib import Path
 
 import yaml
 
-from .qos import QosError, load_profiles
+from .qos import load_profiles, QosError
 
 METADATA_FILE = 'metadata.yaml'
 METADATA_VERSION = 9
 ROOT_KEY = 'rosbag2_bagfile_information'
+ROSBAG2_RECORD = 'rosbag2'   # name of the MCAP metadata record holding serialized_metadata
 
 
 class MetadataError(ValueError):
@@ -21,12 +27,13 @@ class TopicInfo:
     """One recorded topic: what rosbag2 calls topic metadata."""
 
     name: str
-    type: str
+    type: str  # noqa: A003  - noqa: A003 - rosbag2's field name
     offered_qos_profiles: list = field(default_factory=list)
     type_description_hash: str = ''
     serialization_format: str = 'cdr'
 
     def to_dict(self):
+        """Return the topic as rosbag2's metadata.yaml has it."""
         return {'name': self.name, 'type': self.type,
                 'serialization_format': self.serialization_format,
                 'offered_qos_profiles': [p.to_dict() for p in self.offered_qos_profiles],
@@ -44,11 +51,16 @@ class FileInfo:
 
 
 def ros_distro():
+    """Return the ROS distribution to record (ROS_DISTRO, else 'jazzy')."""
     return os.environ.get('ROS_DISTRO', 'jazzy')
 
 
 def bag_dict(topics, counts, files):
-    """The BagMetadata mapping: topics (list of TopicInfo), counts {topic: n}, files [FileInfo]."""
+    """
+    Return the BagMetadata mapping: topics (list of TopicInfo), counts {topic: n}.
+
+    Files [FileInfo].
+    """
     with_messages = [f for f in files if f.message_count]
     start = min((f.starting_time for f in with_messages), default=0)
     end = max((f.starting_time + f.duration for f in with_messages), default=0)

@@ -1,6 +1,6 @@
 """Playback timing without rclpy: when each recorded message is due, at a rate, from a start."""
-import time
 from dataclasses import dataclass
+import time
 
 
 class PlaybackError(ValueError):
@@ -49,7 +49,7 @@ class PlaybackClock:
         return self.started + (log_time - self.origin) * 1e-9 / self.rate
 
     def bag_time(self):
-        """The bag time (ns) that corresponds to now."""
+        """Return the bag time (ns) that corresponds to now."""
         return self.origin + int((self.now() - self.started) * self.rate * 1e9)
 
 
@@ -62,17 +62,18 @@ class Ticker:
         self.next = now()
 
     def poll(self, current):
+        """Run the action if ``current`` (s) is due; return the next due time."""
         if current >= self.next:
             self.action()
             self.next = current + self.period
         return self.next
 
 
-def wait_until(deadline, ticker=None, now=time.monotonic, sleep=time.sleep):
-    """Sleep until `deadline` (monotonic s), polling the ticker meanwhile."""
+def wait_until(deadline, ticker=None, now=time.monotonic, sleep=time.sleep, stopped=bool):
+    """Sleep until `deadline` (monotonic s) or until `stopped()`, polling the ticker meanwhile."""
     while True:
         current = now()
         wake = deadline if ticker is None else min(deadline, ticker.poll(current))
-        if current >= deadline:
+        if current >= deadline or stopped():
             return
         sleep(max(0.0, wake - current))

@@ -1,4 +1,5 @@
-"""player: publishes a recorded bag with its original timing, message for message, in order.
+"""
+player: publishes a recorded bag with its original timing, message for message, in order.
 
 Each recorded topic gets a publisher of its recorded type with the QoS its publishers offered
 (see qos.playback_profile); the recorded CDR bytes are published unchanged.
@@ -7,10 +8,9 @@ import argparse
 import sys
 import time
 
-import rclpy
 from builtin_interfaces.msg import Time
+from buoy_runtime import node as runtime
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
@@ -59,30 +59,47 @@ class PlayerNode(Node):
             time.sleep(0.02)
         return False
 
-    def play(self):
-        """Play the bag once, or until interrupted when looping; then wait (up to 2 s) until
-        reliable subscribers have acknowledged everything, so that an exit loses nothing."""
+    def play(self, stop):
+        """
+        Play the bag once, or until ``stop`` when looping.
+
+        Then wait (up to 2 s) until reliable subscribers have acknowledged everything, so
+        that an exit loses nothing.
+        """
         begin, end = self.options.window(self.bag_start)
         while True:
-            self.play_once(begin, end)
-            if not self.options.loop or not rclpy.ok():
+            self.play_once(begin, end, stop)
+            if not self.options.loop or stop:
                 break
         for publisher in self.publishers_by_topic.values():
             publisher.wait_for_all_acked(Duration(seconds=2.0))
 
-    def play_once(self, begin, end):
+    def play_once(self, begin, end, stop):
+        """Publish the messages between bag times ``begin`` and ``end`` (ns) until ``stop``."""
         clock = PlaybackClock(begin, self.options.rate)
         ticker = None
+        due = [begin]          # bag time (ns) of the next message to publish
+        published = [begin]    # the last /clock (ns): it never runs backwards
         if self.clock_publisher is not None:
             def publish_clock():
-                self.clock_publisher.publish(Clock(clock=_time_msg(clock.bag_time())))
+                # Never ahead of the next message: a player that falls behind (a loaded
+                # machine) holds the clock back too, so no subscriber sees time pass without
+                # the messages recorded in it.
+                published[0] = max(published[0], min(clock.bag_time(), due[0]))
+                self.clock_publisher.publish(Clock(clock=_time_msg(published[0])))
             ticker = Ticker(1.0 / self.options.clock_hz, publish_clock)
         for message in self.reader.messages(set(self.publishers_by_topic), begin, end):
-            wait_until(clock.due(message.log_time), ticker)
+            due[0] = message.log_time
+            wait_until(clock.due(message.log_time), ticker, sleep=_nap, stopped=stop.__bool__)
+            if stop:
+                return
             self.publishers_by_topic[message.topic].publish(message.data)
             self.published += 1
-            if not rclpy.ok():
-                return
+
+
+def _nap(seconds):
+    """Sleep ``seconds``, at most one spin period, so that a stop is seen within 0.1 s."""
+    time.sleep(min(seconds, runtime.SPIN_PERIOD))
 
 
 def _time_msg(ns):
@@ -90,6 +107,7 @@ def _time_msg(ns):
 
 
 def parse_args(argv):
+    """Parse the command line of ``player``."""
     parser = argparse.ArgumentParser(prog='player', description=__doc__.splitlines()[0])
     parser.add_argument('bag', help='bag directory or .mcap file')
     parser.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
@@ -116,6 +134,7 @@ def parse_args(argv):
 
 
 def main(args=None):
+    """Play the bag given on the command line; exit 1 if it cannot be read or had problems."""
     argv = remove_ros_args(sys.argv if args is None else args)[1:]
     parsed, options = parse_args(argv)
     try:
@@ -123,25 +142,21 @@ def main(args=None):
     except BagError as error:
         print(f'player: {error}', file=sys.stderr)
         return 1
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlayerNode(reader, options)
-        if parsed.wait_for_subscribers > 0 and not node.wait_for_subscribers(
-                parsed.wait_for_subscribers):
-            node.get_logger().warning('not every topic has a subscriber; playing anyway')
-        time.sleep(max(parsed.delay, 0.0))
-        node.play()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
+
+    def play(node, stop):
+        try:
+            if parsed.wait_for_subscribers > 0 and not node.wait_for_subscribers(
+                    parsed.wait_for_subscribers):
+                node.get_logger().warning('not every topic has a subscriber; playing anyway')
+            stop.wait(max(parsed.delay, 0.0))
+            node.play(stop)
+        finally:
             print(f'player: published {node.published} messages', flush=True)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    for problem in reader.problems:
-        print(f'player: {problem}', file=sys.stderr)
-    return 1 if reader.problems else 0
+        for problem in reader.problems:
+            print(f'player: {problem}', file=sys.stderr)
+        return 1 if reader.problems else 0
+
+    return runtime.run_node(lambda: PlayerNode(reader, options), 'player', args, work=play)
 
 
 if __name__ == '__main__':

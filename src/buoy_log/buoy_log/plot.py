@@ -1,4 +1,5 @@
-"""Mission-log figures in the spirit of the paper's Figures 9-11 (no rclpy).
+"""
+Mission-log figures in the spirit of the paper's Figures 9-11 (no rclpy).
 
 Each figure takes its data from whichever recorded topics can give it, chosen by message
 type (ground truth buoy_msgs/PlantState preferred, measurements otherwise); a figure whose
@@ -14,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .decode import DecodeError, Decoders  # noqa: E402
+from .summary import constants  # noqa: E402
 
 PLANT = 'buoy_msgs/msg/PlantState'
 DEPTH = 'buoy_msgs/msg/Depth'
@@ -21,10 +23,12 @@ IMU = 'sensor_msgs/msg/Imu'
 WING = 'buoy_msgs/msg/WingState'
 BALLAST = 'buoy_msgs/msg/BallastState'
 MISSION = 'buoy_msgs/msg/MissionState'
-PHASE_NAMES = {0: 'idle', 1: 'descent', 2: 'park', 3: 'profile descent', 4: 'ascent',
-               5: 'surface', 6: 'inflect', 7: 'complete', 8: 'abort'}
-PHASE_COLOURS = {0: '#eeeeee', 1: '#c6dbef', 2: '#9ecae1', 3: '#6baed6', 4: '#fdd0a2',
-                 5: '#c7e9c0', 6: '#dadaeb', 7: '#f0f0f0', 8: '#fcbba1'}
+PHASE_NAMES = 'phase names'   # the series entry {phase value: name}, from the bag's definition
+PHASE_COLOURS = {'idle': '#eeeeee', 'self test': '#e5e5e5', 'descent': '#c6dbef',
+                 'park': '#9ecae1', 'profile descent': '#6baed6', 'ascent': '#fdd0a2',
+                 'surface': '#c7e9c0', 'mode switch': '#bcbddc', 'glide dive': '#a1d99b',
+                 'glide climb': '#fdae6b', 'inflect': '#dadaeb', 'hold': '#d9f0a3',
+                 'recovery': '#fee391', 'complete': '#f0f0f0', 'abort': '#fcbba1'}
 FIELDS = {
     PLANT: lambda m: (m.x, m.z, m.theta, m.u, m.w, m.wing_angle, m.net_buoyancy_mass),
     DEPTH: lambda m: (m.depth,),
@@ -41,7 +45,7 @@ def _pitch(q):
 
 
 def _choose(topics, type_name, preferred):
-    """The topic of a type, the one named `preferred` first."""
+    """Return the topic of a type, the one named `preferred` first."""
     names = sorted(n for n, t in topics.items() if t.type == type_name)
     for name in names:
         if name.strip('/') == preferred:
@@ -80,6 +84,7 @@ def load_series(reader):
     for type_name, (times, values) in rows.items():
         if times:
             series[type_name] = ((np.array(times) - start) * 1e-9, np.array(values, dtype=float))
+    series[PHASE_NAMES] = constants(definitions.get(MISSION, ''), 'PHASE')
     return series
 
 
@@ -95,12 +100,13 @@ def _shade_phases(axis, series):
         if i == len(phases) or phases[i] != phases[begin]:
             phase = phases[begin]
             end = times[i] if i < len(phases) else times[-1]
-            patch = axis.axvspan(times[begin], end, color=PHASE_COLOURS.get(phase, '#ffffff'),
+            name = series[PHASE_NAMES].get(phase, f'phase {phase}')
+            patch = axis.axvspan(times[begin], end, color=PHASE_COLOURS.get(name, '#ffffff'),
                                  alpha=0.6, lw=0)
             handles.setdefault(phase, patch)
             begin = i
     for phase, patch in handles.items():
-        patch.set_label(PHASE_NAMES.get(phase, f'phase {phase}'))
+        patch.set_label(series[PHASE_NAMES].get(phase, f'phase {phase}'))
     return list(handles.values())
 
 
@@ -114,6 +120,7 @@ def _time_figure(series, title):
 
 
 def figure_depth(series):
+    """Depth (m, down) against time; (figure, None) or (None, why not)."""
     if PLANT in series:
         times, values, label = series[PLANT][0], series[PLANT][1][:, 1], 'depth (truth)'
     elif DEPTH in series:
@@ -132,8 +139,12 @@ def figure_depth(series):
 
 
 def figure_trajectory(series):
+    """Z (m, down) against X (m) from the ground truth; or (None, why not)."""
     if PLANT not in series:
-        return None, 'no buoy_msgs/PlantState topic (horizontal position is known in simulation only)'
+        return (
+            None,
+            'no buoy_msgs/PlantState topic (horizontal position is known in simulation only)',
+        )
     values = series[PLANT][1]
     figure, axis = plt.subplots(figsize=(8, 5), constrained_layout=True)
     axis.plot(values[:, 0], values[:, 1], color='tab:blue', lw=1.4)
@@ -149,8 +160,16 @@ def figure_trajectory(series):
 
 
 def figure_wing_buoyancy(series):
-    wing = ((series[PLANT][0], series[PLANT][1][:, 5], 'alpha_w (truth)') if PLANT in series else
-            (series[WING][0], series[WING][1][:, 0], 'alpha_w (measured)') if WING in series else None)
+    """alpha_w (deg) and m0 (g) or ballast (mL) against time; or (None, why not)."""
+    wing = (
+        (series[PLANT][0], series[PLANT][1][:, 5], 'alpha_w (truth)')
+        if PLANT in series
+        else (
+            (series[WING][0], series[WING][1][:, 0], 'alpha_w (measured)')
+            if WING in series
+            else None
+        )
+    )
     buoyancy = ((series[PLANT][0], series[PLANT][1][:, 6] * 1e3, 'net buoyancy mass m0 (g)')
                 if PLANT in series else
                 (series[BALLAST][0], series[BALLAST][1][:, 0] * 1e6, 'ballast volume (mL)')
@@ -171,6 +190,7 @@ def figure_wing_buoyancy(series):
 
 
 def figure_pitch(series):
+    """Pitch (deg) against time; (figure, None) or (None, why not)."""
     if PLANT in series:
         times, values, label = series[PLANT][0], series[PLANT][1][:, 2], 'pitch theta (truth)'
     elif IMU in series:
@@ -185,6 +205,7 @@ def figure_pitch(series):
 
 
 def figure_velocity(series):
+    """Body velocities (m/s) against time from the ground truth; or (None, why not)."""
     if PLANT not in series:
         return None, 'no buoy_msgs/PlantState topic (body velocities are known in simulation only)'
     times, values = series[PLANT]

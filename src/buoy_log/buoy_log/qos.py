@@ -1,4 +1,9 @@
-"""QoS profiles as rosbag2 (metadata version 9) stores them: policy names as strings, times as sec/nsec."""
+"""
+QoS profiles as rosbag2 (metadata version 9) stores them: policy names as strings.
+
+Times as sec/nsec.
+"""
+
 from dataclasses import asdict, dataclass
 
 import yaml
@@ -44,7 +49,7 @@ class QosProfile:
                 raise QosError(f'QoS {field} must not be negative, got {getattr(self, field)}')
 
     def to_dict(self):
-        """The rosbag2 version-9 mapping of this profile."""
+        """Return the rosbag2 version-9 mapping of this profile."""
         out = asdict(self)
         for field in TIME_FIELDS:
             out[field] = {'sec': self.__dict__[field] // 1_000_000_000,
@@ -78,7 +83,7 @@ class QosProfile:
 
 
 def dump_profiles(profiles):
-    """The channel-metadata string rosbag2 writes: a YAML sequence of profiles."""
+    """Return the channel-metadata string rosbag2 writes: a YAML sequence of profiles."""
     return yaml.safe_dump([p.to_dict() for p in profiles], sort_keys=False,
                           default_flow_style=False).rstrip('\n')
 
@@ -100,7 +105,8 @@ def load_profiles(value):
 
 
 def playback_profile(offered):
-    """One profile to publish a recorded topic with (what all its publishers had in common).
+    """
+    One profile to publish a recorded topic with (what all its publishers had in common).
 
     reliable / transient_local only when every recorded publisher offered it, as rosbag2's
     recorder adapts; an unknown history (DDS does not announce it) becomes keep_last 100.
@@ -112,9 +118,13 @@ def playback_profile(offered):
     first = offered[0]
     history = first.history if first.history in ('keep_last', 'keep_all') else 'keep_last'
     depth = first.depth if first.depth > 0 else 100
-    return QosProfile(history=history, depth=depth,
-                      reliability='reliable' if reliable else 'best_effort',
-                      durability='transient_local' if transient else 'volatile',
-                      deadline=first.deadline, lifespan=first.lifespan,
-                      liveliness=first.liveliness if first.liveliness != 'unknown' else 'automatic',
-                      liveliness_lease_duration=first.liveliness_lease_duration)
+    return QosProfile(
+        history=history,
+        depth=depth,
+        reliability='reliable' if reliable else 'best_effort',
+        durability='transient_local' if transient else 'volatile',
+        deadline=first.deadline,
+        lifespan=first.lifespan,
+        liveliness=first.liveliness if first.liveliness != 'unknown' else 'automatic',
+        liveliness_lease_duration=first.liveliness_lease_duration,
+    )

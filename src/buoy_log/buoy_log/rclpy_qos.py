@@ -5,7 +5,7 @@ from rclpy.duration import Duration
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
                        ReliabilityPolicy)
 
-from .interfaces import UnknownTypeError, split_type_name
+from .interfaces import split_type_name, UnknownTypeError
 from .qos import INFINITE_NS, QosProfile
 
 POLICIES = {'history': HistoryPolicy, 'reliability': ReliabilityPolicy,
@@ -13,7 +13,7 @@ POLICIES = {'history': HistoryPolicy, 'reliability': ReliabilityPolicy,
 
 
 def from_rclpy(profile):
-    """QosProfile from an rclpy QoSProfile (e.g. TopicEndpointInfo.qos_profile)."""
+    """Return the QosProfile of an rclpy QoSProfile (e.g. TopicEndpointInfo.qos_profile)."""
     values = {name: getattr(profile, name).name.lower() for name in POLICIES}
     for name in ('deadline', 'lifespan', 'liveliness_lease_duration'):
         values[name] = min(max(getattr(profile, name).nanoseconds, 0), INFINITE_NS)
@@ -23,8 +23,12 @@ def from_rclpy(profile):
 
 
 def to_rclpy(profile):
-    """rclpy QoSProfile from a QosProfile; unknown policies become the system default and an
-    infinite time the unspecified one (which DDS treats as infinite)."""
+    """
+    Return the rclpy QoSProfile of a QosProfile.
+
+    Unknown policies become the system default and an infinite time the unspecified one
+    (which DDS treats as infinite).
+    """
     kwargs = {}
     for name, policy in POLICIES.items():
         value = getattr(profile, name)
@@ -39,7 +43,7 @@ def to_rclpy(profile):
 
 
 def message_class(type_name):
-    """The Python class of 'pkg/msg/Name'; UnknownTypeError if it is not installed."""
+    """Return the Python class of 'pkg/msg/Name'; UnknownTypeError if it is not installed."""
     package, name = split_type_name(type_name)
     try:
         return getattr(importlib.import_module(f'{package}.msg'), name)

@@ -1,4 +1,5 @@
-"""Reading bags, including damaged ones (no rclpy).
+"""
+Reading bags, including damaged ones (no rclpy).
 
 Every .mcap file is read record by record from the start, so a file without footer (a
 crash), a truncated file or one with a corrupt region still gives every message that can be
@@ -6,22 +7,22 @@ read: a chunk that fails its CRC or decompression is skipped, and after garbage 
 resynchronises on the next chunk that verifies. Each problem is reported once, naming the
 file and the byte offset.
 """
+from dataclasses import dataclass, field
 import io
 import mmap
 import os
+from pathlib import Path
 import re
 import struct
 import zlib
-from dataclasses import dataclass, field
-from pathlib import Path
 
-import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, Message, Metadata, Schema, Statistics
+from mcap.stream_reader import get_chunk_data_stream
 
-from .metadata import METADATA_FILE, MetadataError, TopicInfo, read_metadata_file
-from .qos import QosError, load_profiles
+from .metadata import METADATA_FILE, MetadataError, read_metadata_file, TopicInfo
+from .qos import load_profiles, QosError
 
 MAGIC = b'\x89MCAP0\r\n'
 RECORD_HEADER = struct.Struct('<BQ')
@@ -38,7 +39,7 @@ class BagMessage:
     """One recorded message: raw CDR bytes and receive / send times in ns."""
 
     topic: str
-    type: str
+    type: str  # noqa: A003 - rosbag2's field name
     data: bytes
     log_time: int
     publish_time: int
@@ -60,15 +61,15 @@ class FileScan:
     problems: list = field(default_factory=list)
 
 
+CHUNK_COMPRESSIONS = ('', 'zstd', 'lz4')
+
+
 def _decompress(chunk):
-    if chunk.compression == 'zstd':
-        return zstandard.ZstdDecompressor().decompress(chunk.data, max_output_size=chunk.uncompressed_size)
-    if chunk.compression == 'lz4':
-        import lz4.frame
-        return lz4.frame.decompress(chunk.data)
-    if chunk.compression == '':
-        return chunk.data
-    raise ValueError(f"unknown chunk compression '{chunk.compression}'")
+    """Return the uncompressed content of a chunk (mcap's decompression; no CRC check)."""
+    if chunk.compression not in CHUNK_COMPRESSIONS:
+        raise ValueError(f"unknown chunk compression '{chunk.compression}'")
+    stream, length = get_chunk_data_stream(chunk)
+    return stream.read(length)
 
 
 def _parse(opcode, body):
@@ -111,7 +112,11 @@ def _chunk_records(data):
 
 
 def _valid_chunk_at(data, position):
-    """A Chunk record starting at `position` whose content decompresses and verifies, or None."""
+    """
+    Return a Chunk record starting at `position` whose content decompresses and verifies.
+
+    Or None.
+    """
     if data[position] != Opcode.CHUNK or position + RECORD_HEADER.size > len(data):
         return None
     _, length = RECORD_HEADER.unpack_from(data, position)
@@ -170,7 +175,9 @@ def _iter_records(scan, data):
         if problem is None and opcode == Opcode.FOOTER:
             scan.complete = end + len(MAGIC) == len(data) and data[end:] == MAGIC
             if not scan.complete:
-                scan.problems.append(f'{path}: footer at byte {position} not followed by the end magic')
+                scan.problems.append(
+                    f'{path}: footer at byte {position} not followed by the end magic'
+                )
             return
         if problem is None:
             try:
@@ -195,7 +202,9 @@ def _iter_records(scan, data):
                 continue
         following = _resynchronise(data, position + 1)
         if following is None:
-            scan.problems.append(f'{path}: {problem} at byte {position}; nothing readable after it')
+            scan.problems.append(
+                f'{path}: {problem} at byte {position}; nothing readable after it'
+            )
             return
         scan.problems.append(f'{path}: {problem} at byte {position}; '
                              f'{following - position} bytes skipped')
@@ -237,7 +246,7 @@ def scan_file(path):
 
 
 def topic_of(channel, schema):
-    """TopicInfo from an MCAP channel written the rosbag2 way."""
+    """Return the TopicInfo of an MCAP channel written the rosbag2 way."""
     try:
         profiles = load_profiles(channel.metadata.get('offered_qos_profiles', ''))
     except QosError:
@@ -273,7 +282,7 @@ class BagReader:
             self.files = [f for f in self.files if f.is_file()]
         except MetadataError as error:
             self.problems.append(f'{error}; reading the .mcap files found in the directory '
-                                 '(`bag recover` rewrites it)')
+                                 '(`bag recover` rebuilds it, as `ros2 bag reindex` does)')
             self.files = sorted(self.path.glob('*.mcap'), key=_split_index)
         if not self.files:
             raise BagError(f'{self.path}: no .mcap file in the bag')
@@ -284,7 +293,11 @@ class BagReader:
                 self.problems.append(problem)
 
     def messages(self, topics=None, start=None, end=None):
-        """Every readable message in recording order, optionally of some topics / in [start, end)."""
+        """
+        Every readable message in recording order, optionally of some topics / in [start.
+
+        End).
+        """
         for path in self.files:
             scan = FileScan(path)
             for channel, schema, message in iter_file(scan):
@@ -298,7 +311,7 @@ class BagReader:
             self._note(scan)
 
     def scans(self):
-        """FileScan of every file (reads everything once)."""
+        """Return the FileScan of every file (reads everything once)."""
         result = []
         for path in self.files:
             scan = scan_file(path)
@@ -313,7 +326,9 @@ class BagReader:
             for channel_id, channel in scan.channels.items():
                 schema = scan.schemas.get(channel.schema_id)
                 topics.setdefault(channel.topic, topic_of(channel, schema))
-                counts[channel.topic] = counts.get(channel.topic, 0) + scan.counts.get(channel_id, 0)
+                counts[channel.topic] = counts.get(channel.topic, 0) + scan.counts.get(
+                    channel_id, 0
+                )
                 if schema is None or not schema.data:
                     problem = (f'{scan.path}: topic {channel.topic} has no message definition '
                                '(unknown message type)')

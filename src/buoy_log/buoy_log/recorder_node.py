@@ -1,58 +1,53 @@
-"""recorder: records topics (all, or a list / regular expression) as raw CDR into a rosbag2 MCAP bag.
+"""
+recorder: record topics (all, or a list / regular expression) as raw CDR in a rosbag2 MCAP bag.
 
 Thin node over buoy_log.writer: periodic discovery subscribes (raw=True) to every matching
 topic once it has a publisher, with the QoS the publishers offered; received messages go to
-the bag with the node clock's receive time and the publisher's source time. Counts are
-published on ~/counts (diagnostic_msgs/DiagnosticArray) and printed at the end.
+the bag with the node clock's receive time (simulation time under use_sim_time, as rosbag2
+records) and the publisher's source time. A callback also takes the messages already queued
+behind its own (up to ``queue_depth``), so a burst costs one executor wake-up, not one per
+message. Counts are published on ~/counts (diagnostic_msgs/DiagnosticArray) and printed at
+the end.
 """
-import signal
-import sys
-import threading
 import time
 
-import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from buoy_runtime import diagnostics, node
+from buoy_runtime.parameters import declare, floating, integer, text, text_list
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
-from .interfaces import DefinitionStore, UnknownTypeError, canonical_type_name
+from .interfaces import canonical_type_name, DefinitionStore, UnknownTypeError
 from .metadata import TopicInfo
-from .rclpy_qos import from_rclpy, message_class, to_rclpy
 from .qos import QosProfile
-from .recording import SelectionError, TopicCounts, TopicSelector, format_counts, subscription_qos
+from .rclpy_qos import from_rclpy, message_class, to_rclpy
+from .recording import format_counts, subscription_qos, TopicCounts, TopicSelector
 from .writer import BagExistsError, BagWriter, WriterOptions
 
 
-def _range(low, high, kind):
-    if kind is float:
-        return {'floating_point_range': [FloatingPointRange(from_value=low, to_value=high)]}
-    return {'integer_range': [IntegerRange(from_value=low, to_value=high)]}
-
-
-PARAMETERS = (
-    # name, default, description, extra descriptor fields
-    ('output', '', 'bag directory to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the working '
-                   'directory. An existing directory is never overwritten.', {}),
-    ('topics', [], 'topic names to record; empty together with regex: record every topic',
-     {'type': ParameterType.PARAMETER_STRING_ARRAY}),
-    ('regex', '', 'record the topics this regular expression matches (re.search)', {}),
-    ('exclude', '', 'never record topics this regular expression matches', {}),
-    ('discovery_period', 1.0, 's, how often to look for new topics', _range(0.05, 60.0, float)),
-    ('chunk_interval', 1.0, 's, longest time a chunk stays open (what a crash can lose)',
-     _range(0.05, 60.0, float)),
-    ('chunk_size', 1048576, 'bytes, uncompressed size at which a chunk is closed',
-     _range(4096, 1 << 30, int)),
-    ('max_bag_size', 0, 'bytes, split to a new .mcap file beyond this size; 0: never',
-     _range(0, 1 << 50, int)),
-    ('max_bag_duration', 0.0, 's, split to a new .mcap file after this long; 0: never',
-     _range(0.0, 1e7, float)),
-    ('compression', 'zstd', 'chunk compression: zstd, lz4 or none', {}),
-    ('queue_depth', 1000, 'history depth of each recording subscription',
-     _range(1, 100000, int)),
-    ('counts_period', 1.0, 's, period of the ~/counts diagnostics', _range(0.1, 3600.0, float)),
+PARAMETERS = (   # all read-only: they are read once, at start-up
+    text('output', '', 'bag directory to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
+         'working directory. An existing directory is never overwritten.', read_only=True),
+    text_list('topics', [], 'topic names to record; empty together with regex: record every '
+              'topic', read_only=True),
+    text('regex', '', 'record the topics this regular expression matches (re.search)',
+         read_only=True),
+    text('exclude', '', 'never record topics this regular expression matches', read_only=True),
+    floating('discovery_period', 1.0, 's, how often to look for new topics', 0.05, 60.0,
+             read_only=True),
+    floating('chunk_interval', 1.0, 's, longest time a chunk stays open (what a crash can '
+             'lose)', 0.05, 60.0, read_only=True),
+    integer('chunk_size', 1048576, 'bytes, uncompressed size at which a chunk is closed',
+            4096, 1 << 30, read_only=True),
+    integer('max_bag_size', 0, 'bytes, split to a new .mcap file beyond this size; 0: never',
+            0, 1 << 50, read_only=True),
+    floating('max_bag_duration', 0.0, 's, split to a new .mcap file after this long; 0: never',
+             0.0, 1e7, read_only=True),
+    text('compression', 'zstd', 'chunk compression: zstd, lz4 or none', read_only=True),
+    integer('queue_depth', 1000, 'history depth of each recording subscription', 1, 100000,
+            read_only=True),
+    floating('counts_period', 1.0, 's, period of the ~/counts diagnostics', 0.1, 3600.0,
+             read_only=True),
 )
 
 
@@ -61,28 +56,28 @@ class RecorderNode(Node):
 
     def __init__(self):
         super().__init__('recorder')
-        for name, default, description, extra in PARAMETERS:
-            self.declare_parameter(name, default, ParameterDescriptor(
-                description=description, read_only=True, **extra))
-        value = lambda name: self.get_parameter(name).value  # noqa: E731
-        output = value('output') or time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
-        self.selector = TopicSelector(value('topics'), value('regex'), value('exclude'))
-        self.queue_depth = value('queue_depth')
+        value = declare(self, PARAMETERS)
+        output = value['output'] or time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self.selector = TopicSelector(value['topics'], value['regex'], value['exclude'])
+        self.queue_depth = value['queue_depth']
         options = WriterOptions(
-            max_file_size=value('max_bag_size'),
-            max_file_duration=int(value('max_bag_duration') * 1e9),
-            chunk_size=value('chunk_size'),
-            chunk_interval=int(value('chunk_interval') * 1e9),
-            compression=value('compression'))
+            max_file_size=value['max_bag_size'],
+            max_file_duration=int(value['max_bag_duration'] * 1e9),
+            chunk_size=value['chunk_size'],
+            chunk_interval=int(value['chunk_interval'] * 1e9),
+            compression=value['compression'])
         self.store = DefinitionStore()
         self.writer = BagWriter(output, options)
         self.counts = {}
         self.recorded = {}
         self.skipped = set()
         self.counts_publisher = self.create_publisher(DiagnosticArray, '~/counts', 10)
-        self.create_timer(value('discovery_period'), self.discover)
-        self.create_timer(value('chunk_interval'), self.writer.flush)
-        self.create_timer(value('counts_period'), self.publish_counts)
+        # Housekeeping is about the machine (discovery, what a crash can lose): wall time, even
+        # when the messages are stamped on simulation time (use_sim_time).
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(value['discovery_period'], self.discover, clock=steady)
+        self.create_timer(value['chunk_interval'], self.writer.flush, clock=steady)
+        self.create_timer(value['counts_period'], self.publish_counts, clock=steady)
         self.get_logger().info(f'recording to {self.writer.directory}')
         self.discover()
 
@@ -100,6 +95,7 @@ class RecorderNode(Node):
             self.record(name, types, publishers)
 
     def record(self, name, types, publishers):
+        """Subscribe to topic ``name`` (raw CDR) with the QoS its publishers offer."""
         if len(types) > 1:
             self.get_logger().warning(f'{name} has several types {types}; recording {types[0]}')
         try:
@@ -117,65 +113,54 @@ class RecorderNode(Node):
         writer = self.writer
         clock = self.get_clock()
 
-        def on_message(data, info):
+        def write(data, info):
             counts.received += 1
             writer.write(name, data, clock.now().nanoseconds, info['source_timestamp'])
             counts.written += 1
 
-        self.recorded[name] = self.create_subscription(
+        def on_message(data, info):
+            # One executor wake-up per message costs more than the message: take the ones
+            # already queued behind it here, at most a queue's worth so that timers still run.
+            write(data, info)
+            handle = subscription.handle
+            with handle:
+                for _ in range(self.queue_depth):
+                    taken = handle.take_message(message_type, True)
+                    if taken is None:
+                        break
+                    write(*taken)
+
+        subscription = self.recorded[name] = self.create_subscription(
             message_type, name, on_message,
             to_rclpy(QosProfile(depth=self.queue_depth, reliability=reliability,
                                 durability=durability)), raw=True)
         self.get_logger().info(f'recording {name} [{type_name}] ({reliability}, {durability})')
 
     def publish_counts(self):
-        report = DiagnosticArray()
+        """Publish the received and written counts of every topic on ~/counts."""
+        report = DiagnosticArray(status=[
+            diagnostics.status(topic, diagnostics.OK, counts.type, str(self.writer.directory),
+                               (('received', counts.received), ('written', counts.written)))
+            for topic, counts in sorted(self.counts.items())])
         report.header.stamp = self.get_clock().now().to_msg()
-        for topic, counts in sorted(self.counts.items()):
-            report.status.append(DiagnosticStatus(
-                level=DiagnosticStatus.OK, name=topic, message=counts.type,
-                hardware_id=str(self.writer.directory), values=[
-                    KeyValue(key='received', value=str(counts.received)),
-                    KeyValue(key='written', value=str(counts.written))]))
         self.counts_publisher.publish(report)
 
-    def close(self):
-        """Write everything and print the counts."""
+    def destroy_node(self):
+        """Write everything, print the counts, then destroy the node."""
         self.writer.close()
         print(f'bag {self.writer.directory}:\n{format_counts(self.counts)}', flush=True)
+        return super().destroy_node()
 
 
 def main(args=None):
-    """Record until SIGINT or SIGTERM, then write everything.
-
-    rclpy's own signal handlers end in a KeyboardInterrupt wherever the signal lands, which
-    can be in the middle of writing a record; here a signal only asks the spin loop to stop,
-    so the bag is closed between two messages.
     """
-    stop = threading.Event()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    for stop_signal in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(stop_signal, lambda *_: stop.set())
-    node = None
-    status = 0
-    try:
-        node = RecorderNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except ExternalShutdownException:
-        pass
-    except (BagExistsError, SelectionError, ValueError) as error:
-        print(f'recorder: {error}', file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    Record until SIGINT or SIGTERM (the runtime stops between two messages), then close the bag.
+
+    An existing output directory exits with status 1, a bad parameter (e.g. a regular
+    expression that does not compile) with status 2.
+    """
+    node.main(RecorderNode, 'recorder', args, start_errors=(BagExistsError,))
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    main()

@@ -1,6 +1,6 @@
 """Recorder decisions without rclpy: which topics to record, what they were offered, counts."""
-import re
 from dataclasses import dataclass
+import re
 
 
 class SelectionError(ValueError):
@@ -20,9 +20,11 @@ class TopicSelector:
 
     @property
     def records_all(self):
+        """Whether every topic is recorded (no names, no pattern)."""
         return not self.names and self.pattern is None
 
     def wants(self, topic):
+        """Whether ``topic`` is recorded (exclude wins over everything)."""
         if self.exclude is not None and self.exclude.search(topic):
             return False
         if self.records_all:
@@ -35,13 +37,13 @@ class TopicSelector:
 class TopicCounts:
     """Messages received from DDS and written to the bag, for one topic."""
 
-    type: str
+    type: str  # noqa: A003  - noqa: A003 - rosbag2's field name
     received: int = 0
     written: int = 0
 
 
 def format_counts(counts):
-    """The end-of-recording table: one line per topic."""
+    """Return the end-of-recording table: one line per topic."""
     width = max((len(t) for t in counts), default=5)
     lines = [f"{'topic':<{width}}  {'received':>9}  {'written':>9}  type"]
     for topic in sorted(counts):
@@ -54,8 +56,11 @@ def format_counts(counts):
 
 
 def subscription_qos(offered):
-    """What to request so every offering publisher matches (rosbag2's adaptation):
-    reliable / transient_local only if every publisher offers it. Returns (reliability, durability)."""
+    """
+    Return (reliability, durability) to request so every offering publisher matches.
+
+    rosbag2's adaptation: reliable / transient_local only if every publisher offers it.
+    """
     reliable = bool(offered) and all(p.reliability == 'reliable' for p in offered)
     transient = bool(offered) and all(p.durability == 'transient_local' for p in offered)
     return ('reliable' if reliable else 'best_effort',

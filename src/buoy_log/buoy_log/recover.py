@@ -1,17 +1,19 @@
-"""Make a bag whole again after a crash, a power cut or damage (no rclpy).
+"""
+Make a bag whole again after a crash, a power cut or damage (no rclpy).
 
 Every .mcap file that is not complete (no footer) or has unreadable parts is read chunk by
 chunk; all readable schemas, channels and messages are written to a new, complete file that
-replaces it (the original is kept beside it as <file>.damaged). metadata.yaml is then
-rewritten from what the files really hold.
+replaces it (the original is kept beside it as <file>.damaged), with a `rosbag2` metadata
+record counting what it now holds. metadata.yaml is then rewritten from what the files
+really hold (a recorder that died wrote none: rosbag2, too, writes it at close only).
 """
-import os
 from dataclasses import dataclass, field
+import os
 from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
-from .metadata import FileInfo, bag_dict, write_metadata_file
+from .metadata import bag_dict, dump_record, FileInfo, ROSBAG2_RECORD, write_metadata_file
 from .reader import BagReader, FileScan, iter_file, scan_file, topic_of
 from .writer import LIBRARY
 
@@ -26,6 +28,7 @@ class RecoveryReport:
 
     @property
     def changed(self):
+        """Whether anything was rewritten."""
         return bool(self.rewritten) or self.metadata_written
 
 
@@ -34,6 +37,7 @@ def _rewrite(path, chunk_size=1024 * 1024):
     temporary = path.with_name(path.name + '.recovering')
     scan = FileScan(path)
     schema_ids, channel_ids = {}, {}
+    topics, counts = {}, {}
     written = 0
     with open(temporary, 'wb') as stream:
         writer = Writer(stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
@@ -47,11 +51,18 @@ def _rewrite(path, chunk_size=1024 * 1024):
                 channel_ids[channel.id] = writer.register_channel(
                     channel.topic, channel.message_encoding, schema_ids.get(schema_key, 0),
                     dict(channel.metadata))
+                topics.setdefault(channel.topic, topic_of(channel, schema))
             writer.add_message(channel_ids[channel.id], message.log_time, message.data,
                                message.publish_time, message.sequence)
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
             written += 1
         for record in scan.metadata:
-            writer.add_metadata(record.name, dict(record.metadata))
+            if record.name != ROSBAG2_RECORD:   # the old one counts what the file held then
+                writer.add_metadata(record.name, dict(record.metadata))
+        first = scan.first_time or 0
+        held = FileInfo(path.name, first, (scan.last_time or 0) - first, written)
+        writer.add_metadata(ROSBAG2_RECORD, {'serialized_metadata': dump_record(
+            bag_dict(list(topics.values()), counts, [held]))})
         writer.finish()
         stream.flush()
         os.fsync(stream.fileno())
@@ -91,4 +102,3 @@ def _metadata_of(files):
         infos.append(FileInfo(Path(file_path).name, first,
                               (scan.last_time or 0) - first, total))
     return bag_dict(list(topics.values()), counts, infos)
-

@@ -1,4 +1,5 @@
-"""A rosbag2-compatible MCAP bag writer (no rclpy).
+"""
+A rosbag2-compatible MCAP bag writer (no rclpy).
 
 A bag is a directory holding metadata.yaml and <name>_<index>.mcap files. Each file has
 profile `ros2`, one `ros2msg` schema per type, one `cdr` channel per topic with the
@@ -7,13 +8,13 @@ Statistics record and `rosbag2` metadata records (at open and at close, as rosba
 Chunks are closed after `chunk_interval_ns` or `chunk_size` bytes and flushed to disk, so a
 crash loses at most the chunk being filled; `recover_bag` makes such a file whole again.
 """
-import os
 from dataclasses import dataclass
+import os
 from pathlib import Path
 
 from mcap.writer import CompressionType, Writer
 
-from .metadata import FileInfo, bag_dict, dump_record, write_metadata_file
+from .metadata import bag_dict, dump_record, FileInfo, ROSBAG2_RECORD, write_metadata_file
 from .qos import dump_profiles
 
 LIBRARY = 'buoy_log'
@@ -38,7 +39,8 @@ class WriterOptions:
 
     def __post_init__(self):
         if self.compression not in COMPRESSION:
-            raise ValueError(f"compression '{self.compression}' is not one of {sorted(COMPRESSION)}")
+            raise ValueError(f"compression '{self.compression}' is not one of "
+                             f'{sorted(COMPRESSION)}')
         for name in ('max_file_size', 'max_file_duration', 'chunk_size', 'chunk_interval'):
             if getattr(self, name) < 0:
                 raise ValueError(f'{name} must not be negative, got {getattr(self, name)}')
@@ -56,14 +58,17 @@ class McapFile:
         self.writer = Writer(self.stream, chunk_size=options.chunk_size,
                              compression=COMPRESSION[options.compression])
         self.writer.start(profile='ros2', library=LIBRARY)
-        self.writer.add_metadata('rosbag2', {'serialized_metadata': dump_record(initial_metadata)})
+        self.writer.add_metadata(ROSBAG2_RECORD,
+                                 {'serialized_metadata': dump_record(initial_metadata)})
+        self.add_message = self.writer.add_message
         self.schema_ids = {}
         self.channel_ids = {}
-        self.info = FileInfo(self.path.name)
-        self.last_time = None
+        self.message_count = 0
+        self.first_time = self.last_time = 0  # ns, earliest and latest log time written
         self.chunk_started = None     # log time of the first message of the open chunk
 
     def add_topic(self, topic, definition):
+        """Register the schema (once per type) and the channel of ``topic``."""
         if definition.type_name not in self.schema_ids:
             self.schema_ids[definition.type_name] = self.writer.register_schema(
                 definition.type_name, definition.encoding, definition.text.encode('utf-8'))
@@ -72,16 +77,22 @@ class McapFile:
             {'offered_qos_profiles': dump_profiles(topic.offered_qos_profiles),
              'topic_type_hash': topic.type_description_hash})
 
-    def write(self, topic_name, data, log_time, publish_time):
-        self.writer.add_message(self.channel_ids[topic_name], log_time, data, publish_time)
-        info = self.info
-        if info.message_count == 0:
-            info.starting_time = log_time
+    @property
+    def info(self):
+        """Return the FileInfo of what has been written so far."""
+        return FileInfo(self.path.name, self.first_time, self.last_time - self.first_time,
+                        self.message_count)
+
+    def write(self, channel_id, data, log_time, publish_time):
+        """Append one message to channel ``channel_id`` (the recorder's hot path: keep it lean)."""
+        self.add_message(channel_id, log_time, data, publish_time)
+        if not self.message_count:
+            self.first_time = self.last_time = log_time
+        elif log_time > self.last_time:
             self.last_time = log_time
-        self.last_time = max(self.last_time, log_time)
-        info.starting_time = min(info.starting_time, log_time)
-        info.duration = self.last_time - info.starting_time
-        info.message_count += 1
+        elif log_time < self.first_time:
+            self.first_time = log_time
+        self.message_count += 1
 
     def flush(self):
         """Close the open chunk and push it to disk."""
@@ -90,10 +101,13 @@ class McapFile:
             os.fsync(self.stream.fileno())
 
     def size(self):
+        """Return the bytes written so far."""
         return self.stream.tell()
 
     def close(self, final_metadata):
-        self.writer.add_metadata('rosbag2', {'serialized_metadata': dump_record(final_metadata)})
+        """Write the final metadata record, finish and close the file."""
+        self.writer.add_metadata(ROSBAG2_RECORD,
+                                 {'serialized_metadata': dump_record(final_metadata)})
         self.writer.finish()
         self.stream.flush()
         if self.options.fsync:
@@ -119,9 +133,11 @@ class BagWriter:
 
     @property
     def name(self):
+        """Return the name of the bag (its directory)."""
         return self.directory.name
 
     def metadata(self):
+        """Return the bag's metadata.yaml content now."""
         files = self.files + ([self.current.info] if self.current else [])
         return bag_dict(list(self.topics.values()), self.counts, files)
 
@@ -130,7 +146,6 @@ class BagWriter:
         self.current = McapFile(path, self.options, self.metadata())
         for topic in self.topics.values():
             self.current.add_topic(topic, self.definitions[topic.name])
-        write_metadata_file(self.directory, self.metadata())
 
     def add_topic(self, topic, definition):
         """Register a topic (TopicInfo) with its MessageDefinition before writing to it."""
@@ -145,15 +160,17 @@ class BagWriter:
 
     def write(self, topic_name, data, log_time, publish_time=None):
         """Append one serialized message; times in ns. Splits and closes chunks as configured."""
-        if topic_name not in self.topics:
-            raise KeyError(f"topic '{topic_name}' was not added to the bag")
         options = self.options
         current = self.current
-        if options.max_file_duration and current.info.message_count and \
-                log_time - current.info.starting_time >= options.max_file_duration:
+        if options.max_file_duration and current.message_count and \
+                log_time - current.first_time >= options.max_file_duration:
             self.split()
             current = self.current
-        current.write(topic_name, bytes(data), log_time,
+        try:
+            channel_id = current.channel_ids[topic_name]
+        except KeyError:
+            raise KeyError(f"topic '{topic_name}' was not added to the bag") from None
+        current.write(channel_id, data, log_time,
                       log_time if publish_time is None else publish_time)
         self.counts[topic_name] += 1
         if current.chunk_started is None:
@@ -178,7 +195,12 @@ class BagWriter:
         self._open_next_file()
 
     def close(self):
-        """Finish the last file and write metadata.yaml; returns the metadata mapping."""
+        """
+        Finish the last file and write metadata.yaml; returns the metadata mapping.
+
+        As rosbag2 does, metadata.yaml is written here only: a bag whose recorder died has
+        none, so no tool trusts counts that were never true (`bag recover` writes it).
+        """
         if self.current is None:
             return self.metadata()
         self.current.close(self.metadata())

@@ -1,15 +1,16 @@
-"""Fixtures of the buoy_log tests: real messages serialized by rclpy, real bags on disk.
+"""
+Fixtures of the buoy_log tests: real messages serialized by rclpy, real bags on disk.
 
-The repository conftest isolates DDS (domain, loopback, log directory) and starts processes."""
+The repository conftest isolates DDS (domain, loopback, log directory) and starts processes.
+"""
 import math
-
-import pytest
-from rclpy.serialization import serialize_message
 
 from buoy_log.interfaces import DefinitionStore
 from buoy_log.metadata import TopicInfo
 from buoy_log.qos import QosProfile
 from buoy_log.writer import BagWriter, WriterOptions
+import pytest
+from rclpy.serialization import serialize_message
 
 START_NS = 1_700_000_000_000_000_000
 
@@ -51,7 +52,9 @@ def write_bag(path, messages, options=None):
     written = []
     for t, topic, type_name, message in messages:
         if topic not in writer.topics:
-            writer.add_topic(TopicInfo(topic, type_name, [QosProfile()]), store.definition(type_name))
+            writer.add_topic(
+                TopicInfo(topic, type_name, [QosProfile()]), store.definition(type_name)
+            )
         data = serialize_message(message)
         writer.write(topic, data, t)
         written.append((topic, data, t))
@@ -73,6 +76,6 @@ def write_bag_fixture():
 
 @pytest.fixture
 def mission_bag(tmp_path):
-    """A whole bag of a synthetic mission and what was written to it."""
+    """Return a whole bag of a synthetic mission and what was written to it."""
     path = tmp_path / 'mission'
     return path, write_bag(path, mission_messages())

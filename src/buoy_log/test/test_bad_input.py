@@ -2,21 +2,20 @@
 import csv
 import shutil
 
-import pytest
-import yaml
-from rosbags.highlevel import AnyReader
-
 from buoy_log.bag_cli import main as bag
 from buoy_log.reader import BagReader
 from buoy_log.recover import recover_bag
 from buoy_log.writer import WriterOptions
+import pytest
+from rosbags.highlevel import AnyReader
+import yaml
 
 SMALL_CHUNKS = WriterOptions(chunk_size=4096, fsync=False)
 
 
 @pytest.fixture
 def chunked_bag(tmp_path, mission_messages, write_bag):
-    """A bag with many small chunks, so that damage hits one chunk among many."""
+    """Return a bag with many small chunks, so that damage hits one chunk among many."""
     path = tmp_path / 'chunked'
     return path, write_bag(path, mission_messages(), SMALL_CHUNKS)
 

@@ -1,16 +1,15 @@
 """The bag format: definitions, hashes, metadata and a round trip through rosbags (independent)."""
 from pathlib import Path
 
-import pytest
-import yaml
-from rclpy.serialization import deserialize_message
-from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-from buoy_log.interfaces import DefinitionStore, UnknownTypeError, msg_dependencies
+from buoy_log.interfaces import DefinitionStore, msg_dependencies, UnknownTypeError
 from buoy_log.metadata import read_metadata_file
 from buoy_log.reader import BagReader
 from buoy_log.writer import BagExistsError, BagWriter, WriterOptions
+import pytest
+from rclpy.serialization import deserialize_message
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+import yaml
 
 
 def test_full_text_lists_dependencies_depth_first_in_sorted_order():
@@ -29,7 +28,7 @@ def test_dependencies_ignore_comments_constants_and_primitives():
 @pytest.mark.parametrize('type_name', ['buoy_msgs/msg/PlantState', 'buoy_msgs/msg/MissionState',
                                        'sensor_msgs/msg/Imu', 'std_msgs/msg/String'])
 def test_schema_text_reproduces_the_installed_type_hash(type_name):
-    """rosbags parses our schema text and computes RIHS01 itself: it must equal rosidl's."""
+    """Check: rosbags parses our schema text, computes RIHS01 itself, and it equals rosidl's."""
     definition = DefinitionStore().definition(type_name)
     store = get_typestore(Stores.EMPTY)
     store.register(get_types_from_msg(definition.text, type_name))
@@ -69,8 +68,8 @@ def test_metadata_yaml_is_rosbag2_version_9(mission_bag):
     assert raw['storage_identifier'] == 'mcap'
     assert raw['relative_file_paths'] == ['mission_0.mcap']
     qos = raw['topics_with_message_count'][0]['topic_metadata']['offered_qos_profiles'][0]
-    assert qos['reliability'] == 'reliable' and qos['deadline'] == {'sec': 9223372036,
-                                                                   'nsec': 854775807}
+    assert qos['reliability'] == 'reliable'
+    assert qos['deadline'] == {'sec': 9223372036, 'nsec': 854775807}
 
 
 def test_mcap_records_carry_what_rosbag2_writes(mission_bag):
@@ -84,7 +83,10 @@ def test_mcap_records_carry_what_rosbag2_writes(mission_bag):
         for channel in summary.channels.values():
             assert channel.message_encoding == 'cdr'
             assert channel.metadata['topic_type_hash'].startswith('RIHS01_')
-            assert yaml.safe_load(channel.metadata['offered_qos_profiles'])[0]['history'] == 'keep_last'
+            assert (
+                yaml.safe_load(channel.metadata['offered_qos_profiles'])[0]['history']
+                == 'keep_last'
+            )
         assert summary.statistics.message_count > 0
         records = list(reader.iter_metadata())
     assert [r.name for r in records] == ['rosbag2', 'rosbag2']

@@ -13,6 +13,8 @@ float64 ballast_target    # m^3, ballast volume commanded (see BallastCommand)
 float64 phase_elapsed     # s, time in the current phase
 float64 mission_elapsed   # s, time since the mission started
 string abort_reason       # empty unless phase is PHASE_ABORT
+string abort_cause        # machine-readable cause (e.g. over_depth, leak), empty unless aborted
+float64 phase_timeout     # s, when the current phase times out (0 = no timeout)
 uint8 MODE_NONE = 0
 uint8 MODE_ARGO = 1
 uint8 MODE_GLIDER = 2
@@ -25,3 +27,9 @@ uint8 PHASE_SURFACE = 5
 uint8 PHASE_INFLECT = 6
 uint8 PHASE_COMPLETE = 7
 uint8 PHASE_ABORT = 8
+uint8 PHASE_SELF_TEST = 9         # pre-dive: every sensor fresh, actuators answer
+uint8 PHASE_MODE_SWITCH = 10      # wings rotating to the next segment's mode
+uint8 PHASE_GLIDE_DIVE = 11
+uint8 PHASE_GLIDE_CLIMB = 12
+uint8 PHASE_RECOVERY = 13         # grounded: rising off the bottom to hold above it
+uint8 PHASE_HOLD = 14             # holding a depth for a duration

@@ -1,128 +1,291 @@
-"""plant: the dynamics plant in real time, driving the five emulated devices (hardware in the loop).
+"""
+plant: the dynamics plant on simulation time, driving the emulated devices; /clock.
 
-A thin node around :class:`buoy_sim.plant_source.PlantLoop`: the plant is stepped at
-``step_rate`` flying the servo and pump emulators' actual wing angle and ballast volume, and
-the depth transmitter, IMU and hull board measure it; the devices sit behind ptys in
-``device_dir`` with the ``inject_fault`` service, as in device_emulators. Publishes the
-ground truth as ``plant/state`` (buoy_msgs/PlantState) and ``plant/odometry``
-(nav_msgs/Odometry, odom ENU -> base_link FLU), and the loop's health on /diagnostics.
+A thin node around :class:`buoy_sim.plant_source.PlantLoop`: the plant steps at ``step_rate``
+(simulation Hz), ``speed`` times faster than the wall clock, and publishes that time on
+/clock; the emulated devices behind ptys in ``device_dir`` live on it. In simulation
+(``hil`` false) each step flies the servo and pump emulators' actual wing angle and ballast
+volume; in hardware in the loop (``hil`` true) it flies what the real wing and ballast
+drivers report on ``wing/state`` and ``ballast/state``, and only the sensors are emulated.
+Publishes the ground truth as ``plant/state`` (buoy_msgs/PlantState), ``plant/odometry``
+(nav_msgs/Odometry) and, where tf2_msgs is installed, /tf and /tf_static; the loop's health
+on /diagnostics; offers ``inject_fault`` (device ``plant``: the buoy's own faults, see
+PlantSource) and ``reset`` (std_srvs/Trigger).
 """
 import math
-import sys
+import time
 
-from buoy_drivers.node_main import run_node
-from buoy_msgs.msg import PlantState
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from builtin_interfaces.msg import Time
+from buoy_msgs.msg import BallastState, PlantState, WingState
+from buoy_runtime import diagnostics, node
+from buoy_runtime.parameters import declare, flag, floating, floating_list, text
+from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from rosgraph_msgs.msg import Clock as ClockMessage
+from std_srvs.srv import Trigger
 
-from .dynamics import Dynamics, Plant, load_parameters
-from .plant_source import PlantLoop, PlantSource
-from .rack_node import RackNode, float_descriptor
+from . import frames
+from .device_rack import DEVICES
+from .dynamics import Dynamics, load_parameters, Plant
+from .dynamics.params import SCHEMA
+from .plant_source import (BenchActuators, check_speed, MAX_SPEED, PLANT_DEVICE, PlantLoop,
+                           PlantSource, SimClock)
+from .rack_node import RackNode
 
-ODOM_FRAME = 'odom'
-BODY_FRAME = 'base_link'
-DIAGNOSTICS_PERIOD = 1.0     # s
-SLOW_FACTOR = 0.95           # real-time factor below which the status is WARN
+try:
+    from tf2_msgs.msg import TFMessage
+except ImportError:          # the PyPI wheels have no tf2_msgs: no /tf (see the README)
+    TFMessage = None
+
+SENSORS = ('depth', 'imu', 'hull')       # what hardware in the loop still emulates
+SLOW_FACTOR = 0.95           # below this share of the requested speed the status is WARN
+MOUNTS = ('imu_link', 'hull_link', 'ballast_link')
+
+# All read-only (the loop is built once); config/plant.yaml lists the same defaults.
+NODE_PARAMETERS = (
+    floating('speed', 1.0, 'Simulation seconds per wall second (1 = real time)',
+             0.01, MAX_SPEED, read_only=True),
+    floating('step_rate', 100.0, 'Plant steps per second of simulation time, Hz '
+             '(dt = 1 / rate)', 1.0, 1000.0, read_only=True),
+    floating('publish_rate', 20.0, 'Rate of plant/state, plant/odometry and /tf, Hz of '
+             'simulation time (whole steps)', 0.1, 100.0, read_only=True),
+    floating('clock_rate', 200.0, 'Most /clock messages per wall second (at least one a step)',
+             1.0, 10000.0, read_only=True),
+    floating('max_lag', 0.1, 'Wall seconds the loop may fall behind before it gives steps up '
+             '(counted)', 0.001, 10.0, read_only=True),
+    flag('hil', False, 'Hardware in the loop: fly wing/state and ballast/state of the real '
+         'actuators', read_only=True),
+    floating('initial_depth', 0.175, 'Depth of the hull centre at start and on reset, m '
+             '(0.175: the hull just submerged)', 0.0, 11000.0, read_only=True),
+    floating_list('imu_link_xyz', [0.0, 0.0, 0.05], 'IMU position in base_link (FLU), m',
+                  read_only=True),
+    floating_list('hull_link_xyz', [0.0, 0.0, 0.10],
+                  'Hull-status board position in base_link (FLU), m', read_only=True),
+    floating_list('ballast_link_xyz', [0.0, 0.0, -0.05],
+                  'Ballast tank position in base_link (FLU), m', read_only=True),
+)
+STATE_FIELDS = ('x', 'z', 'theta', 'u', 'w', 'q', 'wing_angle', 'ballast_volume',
+                'net_buoyancy_mass', 'angle_of_attack', 'lift', 'drag', 'force_x', 'force_z',
+                'moment')
+
+
+def stamp_of(seconds: float) -> Time:
+    """Return the builtin_interfaces/Time of a simulation time in seconds."""
+    nanoseconds = round(seconds * 1e9)
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
 
 def odometry_from_state(state, message=None) -> Odometry:
-    """REP 105 odometry of a PlantState: odom ENU (x = X, z = -Z), twist in base_link FLU."""
+    """Return the REP 105 odometry of a PlantState: base_link (FLU) in odom (ENU)."""
     message = message or Odometry()
-    message.header.frame_id = ODOM_FRAME
-    message.child_frame_id = BODY_FRAME
+    body = frames.body_in_odom(state)
+    message.header.frame_id, message.child_frame_id = body.parent, body.child
     pose = message.pose.pose
-    pose.position.x, pose.position.y, pose.position.z = state.x, 0.0, -state.z
-    pose.orientation.x, pose.orientation.y = 0.0, math.sin(state.theta / 2.0)
-    pose.orientation.z, pose.orientation.w = 0.0, math.cos(state.theta / 2.0)
+    pose.position.x, pose.position.y, pose.position.z = body.translation
+    orientation = pose.orientation
+    orientation.x, orientation.y, orientation.z, orientation.w = body.rotation
     twist = message.twist.twist
     twist.linear.x, twist.linear.y, twist.linear.z = state.u, 0.0, -state.w
     twist.angular.x, twist.angular.y, twist.angular.z = 0.0, state.q, 0.0
     return message
 
 
+def transform_message(transform: frames.Transform, stamp) -> TransformStamped:
+    """Return a geometry_msgs/TransformStamped of a :class:`frames.Transform`."""
+    message = TransformStamped()
+    message.header.stamp = stamp
+    message.header.frame_id, message.child_frame_id = transform.parent, transform.child
+    t, r = message.transform.translation, message.transform.rotation
+    t.x, t.y, t.z = transform.translation
+    r.x, r.y, r.z, r.w = transform.rotation
+    return message
+
+
 def state_message(state) -> PlantState:
+    """Return the buoy_msgs/PlantState of a plant state (unstamped)."""
     message = PlantState()
-    message.header.frame_id = ODOM_FRAME
-    for field in ('x', 'z', 'theta', 'u', 'w', 'q', 'wing_angle', 'ballast_volume', 'net_buoyancy_mass',
-                  'angle_of_attack', 'lift', 'drag', 'force_x', 'force_z', 'moment'):
+    message.header.frame_id = frames.ODOM_FRAME
+    for field in STATE_FIELDS:
         setattr(message, field, float(getattr(state, field)))
     message.at_surface = bool(state.at_surface)
     message.on_bottom = bool(state.on_bottom)
     return message
 
 
+def model_parameter(section: str, key: str, spec, default):
+    """Return the runtime spec of one model parameter (read-only: the model is built once)."""
+    name = f'{section}.{key}'
+    unit = f', {spec.unit}' if spec.unit else ''
+    description = f'Plant model {name}{unit} (buoy_sim README)'
+    if spec.kind == 'number':
+        if spec.nullable:
+            return floating(name, default, description + '; 0 = derived', 0.0, spec.high,
+                            read_only=True)
+        return floating(name, default, description, spec.low, spec.high, read_only=True)
+    if spec.kind == 'profile':
+        return floating_list(name, default, description + ': flat depth_m, density_kg_m3, '
+                             '...; unset = constant', read_only=True)
+    if spec.kind == 'choice':
+        description += f': one of {", ".join(spec.choices)}'
+    return text(name, default, description, read_only=True)
+
+
 class PlantNode(RackNode):
+    """The plant on simulation time behind its emulated devices (see the module docstring)."""
+
     def __init__(self, **kwargs):
         super().__init__('plant', **kwargs)
         self.declare_rack_parameters()
-        self.declare_parameter('plant_params', '', ParameterDescriptor(
-            description='YAML file of plant parameter overrides (see config/plant.yaml); empty = defaults'))
-        self.declare_parameter('step_rate', 100.0, float_descriptor('Plant steps per second (fixed dt = 1/rate), Hz',
-                                                                    1.0, 1000.0))
-        self.declare_parameter('publish_rate', 20.0, float_descriptor(
-            'Rate of plant/state and plant/odometry, Hz', 0.1, 100.0))
-        path = self.get_parameter('plant_params').value
-        dynamics = Dynamics(load_parameters(path or None))
-        radius = dynamics.radius
-        water_depth = dynamics.params['environment.water_depth']
-        self.declare_parameter('initial_depth', radius, float_descriptor(
-            'Initial depth of the hull centre, m (default: the hull radius, hull just submerged)', 0.0, 11000.0))
-        initial_depth = self.get_parameter('initial_depth').value
+        value = declare(self, NODE_PARAMETERS)
+        params = self.declare_model_parameters()
+        dynamics = Dynamics(params)
+        self.speed = check_speed(value['speed'])
+        self.hil = value['hil']
+        if self.hil and self.speed != 1.0:
+            raise ValueError('speed must be 1 with hil true (real actuators move in real '
+                             f'time), got {self.speed:g}')
+        radius, water_depth = dynamics.radius, params['environment.water_depth']
+        initial_depth = value['initial_depth']
         if not 0.0 <= initial_depth <= water_depth - radius:
-            raise ValueError(f'initial_depth {initial_depth:g} m must be within 0..{water_depth - radius:g} m '
-                             f'(water depth {water_depth:g} m less the hull radius)')
-        step_rate = self.get_parameter('step_rate').value
-        publish_rate = self.get_parameter('publish_rate').value
+            raise ValueError(f'initial_depth {initial_depth:g} m must be within '
+                             f'0..{water_depth - radius:g} m (water depth {water_depth:g} m '
+                             'less the hull radius)')
+        step_rate, publish_rate = value['step_rate'], value['publish_rate']
         if publish_rate > step_rate:
-            raise ValueError(f'publish_rate {publish_rate:g} Hz exceeds step_rate {step_rate:g} Hz')
-        self.source = PlantSource(Plant(dynamics=dynamics, initial_state=[0.0, initial_depth, 0.0, 0.0, 0.0, 0.0]))
-        rack = self.start_rack(self.source)
-        self.loop = PlantLoop(self.source, rack.actuators, step_rate, clock=rack.clock).start()
+            raise ValueError(f'publish_rate {publish_rate:g} Hz exceeds step_rate '
+                             f'{step_rate:g} Hz')
+        self.initial_state = [0.0, initial_depth, 0.0, 0.0, 0.0, 0.0]
+        self.mounts = frames.sensor_mounts(
+            (params['sensors.pressure_port_x'], params['sensors.pressure_port_z']),
+            {frame: value[f'{frame}_xyz'] for frame in MOUNTS})
+        self.publish_every = max(1, round(step_rate / publish_rate))
+        self.clock_every = max(1, math.ceil(self.speed * step_rate / value['clock_rate']))
+
+        self.clock_publisher = self.create_publisher(ClockMessage, '/clock', 10)
         self.state_publisher = self.create_publisher(PlantState, 'plant/state', 10)
         self.odometry_publisher = self.create_publisher(Odometry, 'plant/odometry', 10)
-        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(1.0 / publish_rate, self.publish_state)
-        self.create_timer(DIAGNOSTICS_PERIOD, self.publish_diagnostics)
-        self._window = (self.loop.clock(), 0)       # (wall time, steps) at the last diagnostics
+        self.tf_publisher = self.create_publisher(TFMessage, '/tf', 100) if TFMessage else None
+        self.source = PlantSource(Plant(dynamics=dynamics, initial_state=self.initial_state))
+        clock = SimClock(self.speed)
+        rack = self.start_rack(self.source, clock=clock.now, speed=self.speed,
+                               devices=SENSORS if self.hil else DEVICES)
+        actuators = rack.actuators
+        if self.hil:
+            self.bench = actuators = BenchActuators()
+            self.create_subscription(WingState, 'wing/state',
+                                     lambda message: self.bench.wing(message.angle), 10)
+            self.create_subscription(BallastState, 'ballast/state',
+                                     lambda message: self.bench.ballast(message.volume), 10)
+        self.loop = PlantLoop(self.source, actuators, step_rate, clock=clock,
+                              max_lag=value['max_lag'], on_step=self.on_step)
+        self.create_service(Trigger, 'reset', self.on_reset)
+        self.publish_static_frames()
+        # Health is about the machine keeping up: every wall second, stamped on simulation time.
+        self._window = (time.monotonic(), 0.0, 0)     # (wall s, sim s, missed steps) last report
         self._reported_error = False
-        self.get_logger().info(f'plant stepping at {step_rate:g} Hz from depth {initial_depth:g} m'
-                               + (f', parameters {path}' if path else ''))
+        self.diagnostics = diagnostics.DiagnosticsPublisher(
+            self, self.diagnostics_report, clock=Clock(clock_type=ClockType.STEADY_TIME),
+            stamp=lambda: stamp_of(self.loop.clock.now()))
+        self.on_step(0, 0.0)
+        self.loop.start()
+        mode = 'hardware in the loop (wing, ballast from the bench)' if self.hil else 'simulation'
+        self.get_logger().info(
+            f'plant stepping at {step_rate:g} Hz of simulation time, {self.speed:g}x real time, '
+            f'{mode}, from depth {initial_depth:g} m'
+            + ('' if TFMessage else '; tf2_msgs not installed: no /tf, /tf_static'))
 
-    def publish_state(self):
-        state = self.source.state
-        stamp = self.get_clock().now().to_msg()
+    def declare_model_parameters(self):
+        """Declare every model parameter (defaults: config/plant.yaml); validate them together."""
+        defaults = load_parameters().ros_values()
+        values = declare(self, [
+            model_parameter(section, key, spec, defaults[f'{section}.{key}'])
+            for section, specs in SCHEMA.items() for key, spec in specs.items()])
+        return load_parameters(overrides=values)    # ParameterError names the key and its range
+
+    # --- the loop thread -----------------------------------------------------------------
+    def on_step(self, steps: int, sim_time: float) -> None:
+        """After a step: /clock every ``clock_every`` steps, the truth every ``publish_every``."""
+        if steps % self.clock_every == 0:
+            self.clock_publisher.publish(ClockMessage(clock=stamp_of(sim_time)))
+        if steps % self.publish_every == 0:
+            self.publish_state(self.source.state, stamp_of(sim_time))
+
+    def publish_state(self, state, stamp) -> None:
+        """Publish plant/state, plant/odometry and (with tf2_msgs) /tf of ``state``."""
         message = state_message(state)
         message.header.stamp = stamp
         self.state_publisher.publish(message)
         odometry = odometry_from_state(state)
         odometry.header.stamp = stamp
         self.odometry_publisher.publish(odometry)
+        if self.tf_publisher is not None:
+            self.tf_publisher.publish(TFMessage(transforms=[
+                transform_message(frames.body_in_odom(state), stamp),
+                transform_message(frames.wing_in_body(state.wing_angle), stamp)]))
 
-    def publish_diagnostics(self):
+    # --- ROS callbacks -------------------------------------------------------------------
+    def publish_static_frames(self) -> None:
+        """Publish the sensor frames once on /tf_static (transient local), with tf2_msgs."""
+        if TFMessage is None:
+            return
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.static_tf_publisher = self.create_publisher(TFMessage, '/tf_static', latched)
+        stamp = stamp_of(0.0)
+        self.static_tf_publisher.publish(TFMessage(
+            transforms=[transform_message(mount, stamp) for mount in self.mounts]))
+
+    def on_reset(self, request, response):
+        """Serve ``reset``: the body back at rest at ``initial_depth``; time goes on."""
+        self.source.reset(self.initial_state)
+        response.success = True
+        response.message = (f'plant reset to rest at depth {self.initial_state[1]:g} m at '
+                            f'simulation time {self.loop.clock.now():.2f} s')
+        self.get_logger().info(response.message)
+        return response
+
+    def inject(self, device: str, fault: str, duration: float, value: float) -> str:
+        """Device ``plant`` is the buoy itself (PlantSource.inject); the rest its devices."""
+        if device == PLANT_DEVICE:
+            return self.source.inject(fault, duration, value)
+        return super().inject(device, fault, duration, value)
+
+    def diagnostics_report(self):
+        """Report the loop: stopped (ERROR), behind or waiting for the bench (WARN), or OK."""
         loop, state = self.loop, self.source.state
-        now, steps = loop.clock(), loop.steps
-        factor = (steps - self._window[1]) * loop.dt / max(1e-9, now - self._window[0])
-        self._window = (now, steps)
-        status = DiagnosticStatus(name='plant', hardware_id='simulation')
+        status = loop.status()
+        now = time.monotonic()
+        wall, sim, missed = self._window
+        factor = (status.sim_time - sim) / max(1e-9, now - wall)
+        missed_now = status.missed_steps - missed
+        self._window = (now, status.sim_time, status.missed_steps)
         if loop.error is not None:
-            status.level, status.message = DiagnosticStatus.ERROR, f'plant stopped: {loop.error}'
+            level, message = diagnostics.ERROR, f'plant stopped: {loop.error}'
             if not self._reported_error:
-                self.get_logger().error(status.message)
+                self.get_logger().error(message)
                 self._reported_error = True
-        elif factor < SLOW_FACTOR:
-            status.level, status.message = DiagnosticStatus.WARN, f'behind real time (factor {factor:.2f})'
+        elif missed_now or factor < SLOW_FACTOR * self.speed:
+            level = diagnostics.WARN
+            message = (f'cannot keep up with {self.speed:g}x: {missed_now} steps given up, '
+                       f'real-time factor {factor:.2f}')
+        elif self.hil and not (self.bench.wing_reports and self.bench.ballast_reports):
+            level = diagnostics.WARN
+            message = 'hardware in the loop: waiting for wing/state and ballast/state'
         else:
-            status.level, status.message = DiagnosticStatus.OK, 'stepping in real time'
-        status.values = [KeyValue(key=key, value=value) for key, value in (
-            ('real_time_factor', f'{factor:.3f}'), ('real_time_factor_since_start', f'{loop.real_time_factor():.3f}'),
-            ('steps', str(steps)), ('overruns', str(loop.overruns)), ('sim_time', f'{state.time:.2f}'),
-            ('at_surface', str(state.at_surface).lower()), ('on_bottom', str(state.on_bottom).lower()))]
-        message = DiagnosticArray(status=[status])
-        message.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics_publisher.publish(message)
+            level = diagnostics.OK
+            message = f'simulation time {status.sim_time:.1f} s at {self.speed:g}x real time'
+        values = (('speed', f'{self.speed:g}'), ('real_time_factor', f'{factor:.3f}'),
+                  ('sim_time', f'{status.sim_time:.2f}'), ('steps', status.steps),
+                  ('missed_steps', status.missed_steps), ('slips', status.slips),
+                  ('lag', f'{status.lag:.4f}'), ('worst_lag', f'{status.worst_lag:.4f}'),
+                  ('at_surface', str(state.at_surface).lower()),
+                  ('on_bottom', str(state.on_bottom).lower()))
+        hardware_id = 'hil' if self.hil else 'simulation'
+        return [diagnostics.status('plant', level, message, hardware_id, values)]
 
     def destroy_node(self):
+        """Stop the loop, then the devices."""
         loop = getattr(self, 'loop', None)
         if loop is not None:
             loop.stop()
@@ -130,8 +293,9 @@ class PlantNode(RackNode):
 
 
 def main(args=None):
-    return run_node(PlantNode, 'plant', args)
+    """Run the plant executable."""
+    node.main(PlantNode, 'plant', args)
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    main()

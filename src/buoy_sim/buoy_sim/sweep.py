@@ -1,17 +1,18 @@
-"""``sweep``: steady glides and dives from rest for a grid of wing angles and net buoyancies.
+"""
+``sweep``: steady glides and dives from rest for a grid of wing angles and net buoyancies.
 
 Example: ``sweep --alpha-w 10 20 30 40 50 --m0 0.3 --depth 10 --json out.json --plots figs``
 """
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 
 import numpy as np
 from tqdm import tqdm
 
-from .dynamics import Dynamics, ParameterError, load_parameters
+from .dynamics import Dynamics, load_parameters, ParameterError
 from .dynamics.hydrodynamics import CoefficientTableError
 
 # Slowest dive considered before giving up, as a multiple of the steady-glide time.
@@ -19,6 +20,7 @@ TIME_LIMIT_FACTOR = 20.0
 
 
 def parse_args(argv):
+    """Parse the command line of ``sweep``."""
     parser = argparse.ArgumentParser(
         prog='sweep', description='Steady glide and dive-from-rest figures of the buoy for '
         'every (alpha_w, m0) pair; negative m0 climbs from --depth to the surface.')
@@ -45,7 +47,8 @@ def parse_args(argv):
 
 
 def dive_from_rest(dynamics, wing_angle, m0, depth, steady_vertical_speed):
-    """Integrate from rest: down from the surface (m0 > 0) or up from ``depth`` (m0 < 0).
+    """
+    Integrate from rest: down from the surface (m0 > 0) or up from ``depth`` (m0 < 0).
 
     Returns the solver result, ending when the centre reaches the other end.
     """
@@ -144,6 +147,7 @@ def write_plots(directory, cases):
 
 
 def format_table(records):
+    """Return the sweep records as a fixed-width text table with units."""
     header = (f'{"alpha_w":>7} {"m0":>6} {"speed":>6} {"fwd":>6} {"heave":>6} {"glide":>6} '
               f'{"pitch":>6} {"AoA":>6} {"R/10m":>6} {"x@d":>7} {"t@d":>7}')
     lines = [header, '(deg)   (kg)   (m/s)  (m/s)  (m/s)  (deg)  (deg)  (deg)  (m)    (m)     (s)']
@@ -175,6 +179,7 @@ def sweep(dynamics, alpha_w_values, m0_values, depth, progress=False):
 
 
 def main(argv=None):
+    """Run the sweep command; return the exit status (2 on bad parameters)."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
         dynamics = Dynamics(load_parameters(args.params))

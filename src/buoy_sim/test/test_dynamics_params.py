@@ -1,11 +1,10 @@
 """Parameter files and coefficient tables: overrides, and clear errors for bad input."""
 import math
 
+from buoy_sim.dynamics import (CoefficientTableError, Dynamics, load_parameters, ParameterError,
+                               QuasiSteadyWing, TableWing)
 import numpy as np
 import pytest
-
-from buoy_sim.dynamics import (CoefficientTableError, Dynamics, ParameterError, QuasiSteadyWing,
-                               TableWing, load_parameters)
 
 
 def test_defaults_are_the_papers_table_1():
@@ -19,7 +18,8 @@ def test_defaults_are_the_papers_table_1():
 
 def test_user_file_overrides_key_by_key(tmp_path):
     user = tmp_path / 'mine.yaml'
-    user.write_text('wing:\n  chord: 0.12\nenvironment:\n  current: 0.1\n')
+    user.write_text('plant:\n  ros__parameters:\n    wing:\n      chord: 0.12\n'
+                    '    environment:\n      current: 0.1\n')
     p = load_parameters(user)
     assert p['wing.chord'] == 0.12 and p['environment.current'] == 0.1
     assert p['wing.hinge'] == 0.25 and p['vehicle.mass'] == 14.7
@@ -33,7 +33,9 @@ def test_user_file_overrides_key_by_key(tmp_path):
     ({'hydrodynamics.model': 'cfd'}, ['hydrodynamics.model', 'quasi_steady, table']),
     ({'hydrodynamics.model': 'table'}, ['hydrodynamics.table_file']),
     ({'environment.density': 'salty'}, ['environment.density', "'salty'"]),
-    ({'environment.density_profile': [[0, 1020], [0, 1025]]}, ['increase strictly']),
+    ({'environment.density_profile': [0, 1020, 0, 1025]}, ['increase strictly']),
+    ({'environment.density_profile': [0, 1020, 5]}, ['environment.density_profile', 'even count']),
+    ({'vehicle.hull_volume': 1e-6}, ['vehicle.hull_volume', '[1e-05, 100] m^3', '0 for derived']),
     ({'actuators.ballast_min_volume': 0.0, 'actuators.ballast_max_volume': 0.0},
      ['ballast_min_volume']),
 ])
@@ -44,16 +46,28 @@ def test_bad_parameters_name_the_key_and_the_range(overrides, words):
         assert word in str(error.value)
 
 
+def test_derived_values_are_zero_in_the_file_and_none_in_python():
+    p = load_parameters()
+    assert p['vehicle.hull_volume'] is None and p['hydrodynamics.normal_force_90'] is None
+    assert p.ros_values()['vehicle.hull_volume'] == 0.0
+    assert (
+        load_parameters(overrides={'vehicle.hull_volume': 0.015})['vehicle.hull_volume'] == 0.015
+    )
+
+
 def test_unknown_keys_and_sections_are_errors(tmp_path):
     user = tmp_path / 'typo.yaml'
-    user.write_text('wing:\n  cord: 0.12\n')
+    user.write_text('plant:\n  ros__parameters:\n    wing:\n      cord: 0.12\n')
     with pytest.raises(ParameterError, match=r'unknown key wing\.cord.*chord'):
         load_parameters(user)
-    user.write_text('wings:\n  chord: 0.12\n')
+    user.write_text('/**:\n  ros__parameters:\n    wings:\n      chord: 0.12\n')
     with pytest.raises(ParameterError, match="unknown section 'wings'"):
         load_parameters(user)
     user.write_text('wing: [1, 2\n')
     with pytest.raises(ParameterError, match='not valid YAML'):
+        load_parameters(user)
+    user.write_text('wing:\n  chord: 0.12\n')
+    with pytest.raises(ParameterError, match='not a ROS 2 parameters file'):
         load_parameters(user)
 
 
@@ -69,7 +83,8 @@ def test_table_model_swapped_in_from_yaml_reproduces_the_built_in(tmp_path):
     write_table(tmp_path / 'wing.csv', np.arange(0.0, 90.25, 0.25),
                 QuasiSteadyWing.from_parameters(built_in.params))
     user = tmp_path / 'plant.yaml'
-    user.write_text('hydrodynamics:\n  model: table\n  table_file: wing.csv\n')
+    user.write_text('plant:\n  ros__parameters:\n    hydrodynamics:\n'
+                    '      model: table\n      table_file: wing.csv\n')
     table = Dynamics(load_parameters(user)).with_parameters(water_depth=1e6)
     assert isinstance(table.wing, TableWing)
     for alpha_deg in (10.0, 30.0, 50.0, -30.0):

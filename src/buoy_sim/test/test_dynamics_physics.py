@@ -1,18 +1,16 @@
 """Physical checks of the equations of motion (the list in the model's design notes)."""
 import math
 
+from buoy_sim.dynamics import Dynamics, kernel, load_parameters, QuasiSteadyWing, TableWing
 import numpy as np
 import pytest
-
-from buoy_sim.dynamics import Dynamics, QuasiSteadyWing, TableWing, load_parameters
-from buoy_sim.dynamics import kernel
 
 DEG = math.pi / 180.0
 
 
 @pytest.fixture(scope='module')
 def deep():
-    """Default parameters in open water (no bottom within reach)."""
+    """Return default parameters in open water (no bottom within reach)."""
     return Dynamics().with_parameters(water_depth=1e6)
 
 
@@ -135,7 +133,11 @@ def test_solver_steady_state_is_where_the_integrator_settles(deep, alpha_deg, m0
 def test_small_angle_pitch_period(ideal):
     p = ideal.packed
     alpha_w = 30 * DEG
-    translation = p[kernel.MASS] + p[kernel.SPHERE_ADDED_MASS] + p[kernel.WING_ADDED_MASS] * math.sin(alpha_w) ** 2
+    translation = (
+        p[kernel.MASS]
+        + p[kernel.SPHERE_ADDED_MASS]
+        + p[kernel.WING_ADDED_MASS] * math.sin(alpha_w) ** 2
+    )
     inertia = (p[kernel.INERTIA] + p[kernel.WING_ADDED_INERTIA]
                - p[kernel.PENDULUM_STATIC] ** 2 / translation)
     expected = 2 * math.pi * math.sqrt(inertia / (p[kernel.PENDULUM_STATIC] * 9.81))

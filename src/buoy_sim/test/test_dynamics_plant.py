@@ -1,10 +1,9 @@
 """The real-time plant: actuators, free surface, bottom, density profile and sensors."""
 import math
 
+from buoy_sim.dynamics import load_parameters, Plant
 import numpy as np
 import pytest
-
-from buoy_sim.dynamics import Plant, load_parameters
 
 DT = 0.01
 
@@ -86,8 +85,9 @@ def test_resting_on_the_bottom_without_bounce():
 
 
 def test_density_profile_sets_a_neutral_depth():
-    params = load_parameters(overrides={'environment.density_profile': [[0.0, 1020.0],
-                                                                        [20.0, 1030.0]]})
+    params = load_parameters(
+        overrides={'environment.density_profile': [0.0, 1020.0, 20.0, 1030.0]}
+    )
     plant = Plant(params, initial_state=[0, 1.0, 0, 0, 0, 0], ballast_volume=2e-5)
     run(plant, 300.0)
     # Neutral where rho(z) V_hull = m_t + rho(z) V_b with V_hull = m_t / 1020.

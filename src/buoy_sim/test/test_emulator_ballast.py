@@ -1,8 +1,7 @@
 """Ballast emulator: pump dynamics, limits refused (never clipped), stall fault and recovery."""
-import pytest
-
 from buoy_drivers.protocols import ascii_line, ballast
 from buoy_sim.emulators.ballast_emulator import BallastEmulator
+import pytest
 
 
 def command(emulator, message, now):
@@ -11,7 +10,9 @@ def command(emulator, message, now):
 
 def test_drives_to_target_at_max_flow():
     emulator = BallastEmulator(rate_hz=0.0, volume_noise=0.0)
-    assert command(emulator, ballast.SetTarget(100e-6), 0.0) == [ballast.TargetAck('SET', pytest.approx(100e-6))]
+    assert command(emulator, ballast.SetTarget(100e-6), 0.0) == [
+        ballast.TargetAck('SET', pytest.approx(100e-6))
+    ]
     emulator.poll(5.0)
     [state] = command(emulator, ballast.Query(), 5.0)
     assert state.volume == pytest.approx(50e-6, abs=0.1e-6)
@@ -48,6 +49,10 @@ def test_stall_latches_refuses_set_until_cleared():
     assert state.flags & ballast.FLAG_STALL and state.flow_rate == 0.0
     [error] = command(emulator, ballast.SetTarget(50e-6), 1.0)
     assert error.code == ascii_line.ERROR_FAULT
-    assert command(emulator, ballast.ClearFault(), 1.0)[0].code == ascii_line.ERROR_FAULT   # still jammed
+    assert (
+        command(emulator, ballast.ClearFault(), 1.0)[0].code == ascii_line.ERROR_FAULT
+    )  # still jammed
     assert command(emulator, ballast.ClearFault(), 2.5) == [ballast.ClearAck()]
-    assert command(emulator, ballast.SetTarget(50e-6), 2.5)[0] == ballast.TargetAck('SET', pytest.approx(50e-6))
+    assert command(emulator, ballast.SetTarget(50e-6), 2.5)[0] == ballast.TargetAck(
+        'SET', pytest.approx(50e-6)
+    )

@@ -1,8 +1,7 @@
 """Dynamixel XM430 emulator: control table, motion, limits, EEPROM lock, overload fault."""
-import pytest
-
 from buoy_drivers.protocols import dynamixel as dxl
 from buoy_sim.emulators.dynamixel_emulator import DynamixelEmulator
+import pytest
 
 
 def transact(emulator, packet, now=0.0):
@@ -47,7 +46,9 @@ def test_refusals(packet, error):
 def test_eeprom_locked_while_torque_on():
     emulator = DynamixelEmulator()
     transact(emulator, dxl.write(1, dxl.TORQUE_ENABLE, 1))
-    assert transact(emulator, dxl.write(1, dxl.MAX_POSITION_LIMIT, 4000))[0].error == dxl.ERR_ACCESS
+    assert (
+        transact(emulator, dxl.write(1, dxl.MAX_POSITION_LIMIT, 4000))[0].error == dxl.ERR_ACCESS
+    )
 
 
 def test_overload_sets_alert_drops_torque_and_needs_reboot():
@@ -57,10 +58,18 @@ def test_overload_sets_alert_drops_torque_and_needs_reboot():
     status, hw_error = read_value(emulator, dxl.HARDWARE_ERROR_STATUS, 0.1)
     assert status.alert and hw_error == dxl.HW_ERROR_OVERLOAD
     assert read_value(emulator, dxl.TORQUE_ENABLE, 0.1)[1] == 0
-    assert transact(emulator, dxl.write(1, dxl.TORQUE_ENABLE, 1), 0.2)[0].error_number == dxl.ERR_RESULT_FAIL
-    assert read_value(emulator, dxl.HARDWARE_ERROR_STATUS, 2.0)[1] == dxl.HW_ERROR_OVERLOAD   # latched
+    assert (
+        transact(emulator, dxl.write(1, dxl.TORQUE_ENABLE, 1), 0.2)[0].error_number
+        == dxl.ERR_RESULT_FAIL
+    )
+    assert (
+        read_value(emulator, dxl.HARDWARE_ERROR_STATUS, 2.0)[1] == dxl.HW_ERROR_OVERLOAD
+    )  # latched
     assert transact(emulator, dxl.reboot(1), 2.0) == [dxl.StatusPacket(1, 0)]
-    assert read_value(emulator, dxl.HARDWARE_ERROR_STATUS, 2.1) == (dxl.StatusPacket(1, 0, b'\x00'), 0)
+    assert read_value(emulator, dxl.HARDWARE_ERROR_STATUS, 2.1) == (
+        dxl.StatusPacket(1, 0, b'\x00'),
+        0,
+    )
 
 
 def test_other_id_and_broadcast_write_get_no_status():

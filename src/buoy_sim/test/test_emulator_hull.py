@@ -1,9 +1,8 @@
 """Hull-board emulator: stream, rate command, range errors, leak and truncate faults."""
-import pytest
-
 from buoy_drivers.protocols import ascii_line, hull
 from buoy_sim.emulators.hull_emulator import HullEmulator
 from buoy_sim.emulators.values import HullTruth, ScriptedValues
+import pytest
 
 
 def collect(emulator, start, stop, step=0.01):
@@ -15,7 +14,9 @@ def collect(emulator, start, stop, step=0.01):
 
 
 def test_stream_follows_a_scripted_truth():
-    script = ScriptedValues([(0.0, HullTruth(internal_pressure=90000.0)), (2.0, HullTruth(relative_humidity=0.8))])
+    script = ScriptedValues(
+        [(0.0, HullTruth(internal_pressure=90000.0)), (2.0, HullTruth(relative_humidity=0.8))]
+    )
     emulator = HullEmulator(script, rate_hz=2.0, seed=1)
     readings, _ = collect(emulator, 0.0, 4.0)
     assert len(readings) == 8

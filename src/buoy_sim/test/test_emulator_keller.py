@@ -1,9 +1,8 @@
 """Keller transmitter emulator: initialisation, readings, exceptions, faults."""
-import pytest
-
 from buoy_drivers.protocols import keller
 from buoy_sim.emulators.keller_emulator import KellerEmulator
 from buoy_sim.emulators.values import PressureTruth
+import pytest
 
 
 def ask(emulator, request, now=0.0):
@@ -28,7 +27,9 @@ def test_noise_is_seeded_and_quantised():
     for _ in range(2):
         emulator = KellerEmulator(lambda now: PressureTruth(1.5e5), noise=200.0, seed=7)
         ask(emulator, keller.InitialiseRequest(1))
-        readings.append([ask(emulator, keller.ReadChannelRequest(1, 1))[0].value for _ in range(5)])
+        readings.append(
+            [ask(emulator, keller.ReadChannelRequest(1, 1))[0].value for _ in range(5)]
+        )
     assert readings[0] == readings[1] and len(set(readings[0])) > 1
     steps = [round(v * keller.PASCAL_PER_BAR / 60.0, 3) for v in readings[0]]
     assert all(abs(s - round(s)) < 1e-2 for s in steps)

@@ -2,21 +2,26 @@
 import os
 import time
 
-import pytest
-import serial
-
 from buoy_drivers.protocols import dynamixel as dxl
 from buoy_drivers.protocols import hull
 from buoy_sim.emulators.dynamixel_emulator import DynamixelEmulator
 from buoy_sim.emulators.hull_emulator import HullEmulator
 from buoy_sim.emulators.pty_bridge import PtyBridge
+import pytest
+import serial
 
 
 def read_frames(port, parser, count, timeout=2.0):
+    """
+    Return the first ``count`` frames read within ``timeout`` (fewer if they do not come).
+
+    A starved emulator thread sends the frames due meanwhile in one burst, so a read may
+    hold more than ``count``.
+    """
     out, deadline = [], time.monotonic() + timeout
     while len(out) < count and time.monotonic() < deadline:
         out += parser.feed(port.read(port.in_waiting or 1))
-    return out
+    return out[:count]
 
 
 def test_request_answer_unplug_and_replug(tmp_path):
@@ -25,7 +30,7 @@ def test_request_answer_unplug_and_replug(tmp_path):
         assert os.path.islink(link) and bridge.device_path.startswith('/dev/')
         with serial.serial_for_url(str(link), baudrate=57600, timeout=0.2) as port:
             port.write(dxl.encode(dxl.ping(1)))
-            assert read_frames(port, dxl.DynamixelParser(), 1)[0].id == 1
+            assert read_frames(port, dxl.DynamixelParser(), 1)[0].dxl_id == 1
             bridge.unplug()
             assert not os.path.lexists(link) and not bridge.plugged
             with pytest.raises(serial.SerialException):
@@ -34,24 +39,22 @@ def test_request_answer_unplug_and_replug(tmp_path):
         assert os.path.islink(link)
         with serial.serial_for_url(str(link), timeout=0.2) as port:
             port.write(dxl.encode(dxl.ping(1)))
-            assert read_frames(port, dxl.DynamixelParser(), 1)[0].id == 1
+            assert read_frames(port, dxl.DynamixelParser(), 1)[0].dxl_id == 1
     assert not os.path.lexists(link)
 
 
-def test_streaming_and_unplug_fault_with_duration(tmp_path):
+def test_streaming_and_unplug_fault_with_duration(tmp_path, wait_until):
     link = tmp_path / 'hull'
     with PtyBridge(HullEmulator(rate_hz=10.0), str(link)) as bridge:
         with serial.Serial(str(link), timeout=0.1) as port:
             assert len(read_frames(port, hull.HullParser(), 5, timeout=2.0)) == 5
         bridge.inject('unplug', duration=0.3)
-        deadline = time.monotonic() + 1.0
-        while os.path.lexists(link) and time.monotonic() < deadline:
-            time.sleep(0.01)
-        assert not os.path.lexists(link)
-        deadline = time.monotonic() + 2.0
-        while not os.path.lexists(link) and time.monotonic() < deadline:
-            time.sleep(0.01)
-        assert os.path.islink(link)
+        assert wait_until(
+            lambda: not os.path.lexists(link), timeout=5.0
+        ), 'unplugged: the link goes'
+        assert wait_until(
+            lambda: os.path.islink(link), timeout=5.0
+        ), 'the fault ends: the link is back'
         with serial.Serial(str(link), timeout=0.1) as port:
             assert len(read_frames(port, hull.HullParser(), 2, timeout=2.0)) == 2
 

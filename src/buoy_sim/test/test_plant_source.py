@@ -2,13 +2,14 @@
 import math
 import time
 
-import pytest
 from buoy_drivers import conversions
 from buoy_drivers.protocols import ballast as ballast_protocol
 from buoy_drivers.protocols import dynamixel as dxl
 from buoy_sim.device_rack import DeviceRack
 from buoy_sim.dynamics import Plant
-from buoy_sim.plant_source import YAW_OF_X_AXIS, PlantLoop, PlantSource, imu_truth
+from buoy_sim.plant_source import (BenchActuators, imu_truth, Pacer, PlantLoop, PlantSource,
+                                   SimClock, YAW_OF_X_AXIS)
+import pytest
 
 
 def settle(plant, seconds, dt=0.01):
@@ -21,7 +22,7 @@ def pitch_of_quaternion(w, x, y, z):
     return math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
 
 
-def test_a_pitched_plant_gives_the_vn100_a_ned_pitch_of_minus_theta_and_the_driver_gets_theta_back():
+def test_a_pitched_plant_gives_the_vn100_ned_pitch_minus_theta_and_the_driver_theta_back():
     theta = math.radians(12.0)
     plant = Plant(initial_state=[0.0, 3.0, theta, 0.0, 0.0, 0.0])
     truth = imu_truth(plant.sensors())
@@ -41,7 +42,7 @@ def test_specific_force_at_rest_is_minus_gravity_in_frd_and_tilts_with_pitch():
     level = imu_truth(plant.sensors())
     assert level.specific_force == pytest.approx((0.0, 0.0, -g), abs=1e-6)
     assert level.angular_rate == pytest.approx((0.0, 0.0, 0.0))
-    theta = math.radians(20.0)           # nose down: the accelerometer sees gravity pull toward the nose
+    theta = math.radians(20.0)  # nose down: the accelerometer sees gravity pull toward the nose
     pitched = Plant(initial_state=[0.0, 3.0, theta, 0.0, 0.0, 0.0])
     fx, fy, fz = imu_truth(pitched.sensors()).specific_force
     ned_pitch = -theta
@@ -58,10 +59,14 @@ def test_pitch_rate_is_negated_into_frd():
 def test_magnetic_field_turns_with_the_body():
     level = imu_truth(Plant(initial_state=[0.0, 3.0, 0.0, 0.0, 0.0, 0.0]).sensors())
     bx, by, bz = level.magnetic_field
-    assert (bx, by, bz) == pytest.approx((0.0, -20e-6, 45e-6), abs=1e-12)   # facing east: north is to port
+    assert (bx, by, bz) == pytest.approx(
+        (0.0, -20e-6, 45e-6), abs=1e-12
+    )  # facing east: north is to port
     nose_down = imu_truth(Plant(initial_state=[0.0, 3.0, 0.5, 0.0, 0.0, 0.0]).sensors())
-    assert math.dist(nose_down.magnetic_field, (0, 0, 0)) == pytest.approx(math.hypot(20e-6, 45e-6))
-    assert nose_down.magnetic_field[0] > 0.0          # nose down: the downward field has a forward part
+    assert math.dist(nose_down.magnetic_field, (0, 0, 0)) == pytest.approx(
+        math.hypot(20e-6, 45e-6)
+    )
+    assert nose_down.magnetic_field[0] > 0.0  # nose down: the downward field has a forward part
 
 
 def test_pressure_matches_the_depth_of_the_port():
@@ -104,7 +109,11 @@ def test_heavy_ballast_given_from_outside_makes_the_plant_sink():
 
 
 def test_the_plant_flies_the_servo_and_pump_emulators_positions(tmp_path):
-    """The emulators own the actuators: the wing and ballast the plant has are theirs, moved at their rates."""
+    """
+    The emulators own the actuators: the wing and ballast the plant has are theirs.
+
+    Moved at their rates.
+    """
     clock_now = [100.0]
     rack = DeviceRack(str(tmp_path / 'devices'), clock=lambda: clock_now[0]).start()
     try:
@@ -138,47 +147,139 @@ def test_the_plant_flies_the_servo_and_pump_emulators_positions(tmp_path):
         rack.stop()
 
 
-def test_the_loop_steps_in_real_time_and_reads_actuators_at_each_due_time():
+def test_each_step_moves_simulation_time_by_dt_and_reads_the_actuators_at_its_end():
     source = PlantSource(Plant())
-    asked = []
+    asked, published = [], []
 
     def actuators(now):
-        asked.append(now)
+        asked.append((now, loop.clock.now()))
         return 0.0, 50e-6
 
-    loop = PlantLoop(source, actuators, step_rate=200.0).start()
-    time.sleep(0.5)
-    loop.stop()
-    assert loop.error is None
-    assert 0.8 < loop.real_time_factor() <= 1.05
+    loop = PlantLoop(source, actuators, step_rate=200.0, clock=SimClock(speed=10.0),
+                     on_step=lambda steps, t: published.append((steps, t)))
+    for _ in range(100):
+        loop.step()
+    assert loop.clock.now() == pytest.approx(0.5) and source.state.time == pytest.approx(0.5)
     assert source.state.ballast_volume == 50e-6
-    assert source.state.time == pytest.approx(loop.steps * 0.005)
-    assert all(b - a == pytest.approx(0.005) for a, b in zip(asked, asked[1:]))
+    # the clock is already at the step's end when the actuators are read there
+    assert all(now == clock_now for now, clock_now in asked)
+    assert all(b[0] - a[0] == pytest.approx(0.005) for a, b in zip(asked, asked[1:]))
+    assert published == [(k, pytest.approx(k * 0.005)) for k in range(1, 101)]
+    with pytest.raises(ValueError, match='backwards'):
+        loop.clock.advance_to(0.1)
 
 
-def test_the_loop_counts_overruns_and_keeps_a_step_error():
-    fake = [0.0]
+def test_the_pacer_keeps_the_schedule_catches_up_within_max_lag_and_gives_up_beyond():
+    pacer = Pacer(period=0.125, max_lag=0.5, start=0.0)     # binary fractions: exact arithmetic
+    assert pacer.wait(0.0625) == 0.0625                     # not due yet
+    assert pacer.wait(0.125) == 0.0
+    pacer.stepped()
+    # 0.25 s late: within max_lag, so back-to-back steps, nothing given up
+    stepped = 0
+    while pacer.wait(0.5) == 0.0:
+        pacer.stepped()
+        stepped += 1
+    assert stepped == 3 and pacer.missed_steps == 0 and pacer.worst_lag == 0.25
+    # 1.375 s of nothing (the machine stalled): the late slots are given up and counted once
+    assert pacer.wait(2.0) == 0.0
+    assert pacer.slips == 1 and pacer.missed_steps == 11 and pacer.lag == 0.0
+    with pytest.raises(ValueError, match='positive'):
+        Pacer(period=0.0, max_lag=0.05, start=0.0)
+
+
+def test_a_running_loop_follows_the_speed_factor_and_never_runs_ahead_of_its_schedule(wait_until):
+    """
+    Check the pacing's invariants at every step, whatever the machine's load.
+
+    Simulation time is never ahead of speed x wall time, and lags behind it only by max_lag
+    plus the steps the loop counted as given up.
+    """
     source = PlantSource(Plant())
+    speed, step_rate, max_lag = 20.0, 100.0, 0.05
+    seen, broken = [], []
 
-    def slow_actuators(now):
-        fake[0] += 0.05                 # every step "takes" 50 ms of a 10 ms budget
-        return 0.0, 0.0
+    def check(steps, sim_time):
+        wall = time.monotonic() - started
+        status = loop.status()
+        seen.append(sim_time)
+        given_up = status.missed_steps * loop.dt
+        if not (sim_time <= speed * wall + loop.dt
+                and sim_time + given_up >= speed * (wall - max_lag) - 2 * loop.dt):
+            broken.append((sim_time, wall, status))
 
-    loop = PlantLoop(source, slow_actuators, step_rate=100.0, clock=lambda: fake[0]).start()
-    deadline = time.monotonic() + 2.0
-    while loop.overruns < 5 and time.monotonic() < deadline:
-        time.sleep(0.01)
-    loop.stop()
-    assert loop.overruns >= 5
-    assert loop.real_time_factor() < 0.5
+    loop = PlantLoop(source, lambda now: (0.0, 0.0), step_rate, clock=SimClock(speed),
+                     max_lag=max_lag, on_step=check)
+    started = time.monotonic()
+    loop.start()
+    try:
+        assert wait_until(lambda: loop.steps >= 1000 or loop.error is not None, timeout=30.0)
+    finally:
+        loop.stop()
+    assert loop.error is None and not broken, broken[:3]
+    assert all(b - a == pytest.approx(loop.dt) for a, b in zip(seen, seen[1:]))   # never jumps
 
+
+def test_a_step_error_stops_the_loop_and_is_kept(wait_until):
+    source = PlantSource(Plant())
     broken = PlantLoop(source, lambda now: (math.nan, 0.0), step_rate=100.0).start()
-    deadline = time.monotonic() + 2.0
-    while broken.running and time.monotonic() < deadline:
-        time.sleep(0.01)
+    assert wait_until(lambda: not broken.running, timeout=5.0)
     assert isinstance(broken.error, ValueError) and 'wing angle' in str(broken.error)
+
+
+def test_bad_rates_and_speeds_are_refused_by_name():
     with pytest.raises(ValueError, match='step_rate'):
-        PlantLoop(source, slow_actuators, step_rate=0.0)
+        PlantLoop(PlantSource(Plant()), lambda now: (0.0, 0.0), step_rate=0.0)
+    with pytest.raises(ValueError, match='speed'):
+        SimClock(speed=0.0)
+
+
+def test_reset_puts_the_body_back_at_rest_and_time_goes_on():
+    source = PlantSource(Plant())
+    for _ in range(300):
+        source.step_to(0.01, 0.5, 2e-4)
+    assert source.state.z > 0.3 and source.state.w > 0.0
+    source.reset([0.0, 0.175, 0.0, 0.0, 0.0, 0.0])
+    state = source.state
+    assert (state.x, state.z, state.w, state.theta) == (0.0, 0.175, 0.0, 0.0)
+    assert state.time == pytest.approx(3.0) and state.wing_angle == 0.5    # the actuators stay
+
+
+def test_bench_actuators_hold_the_latest_report():
+    bench = BenchActuators()
+    assert bench(0.0) == (0.0, 0.0)
+    bench.wing(0.4)
+    bench.ballast(1e-4)
+    bench.wing(math.nan)
+    assert bench(5.0) == (0.4, 1e-4) and (bench.wing_reports, bench.ballast_reports) == (1, 1)
+
+
+def test_same_commands_at_the_same_simulation_times_give_the_same_truth(tmp_path):
+    """Determinism: the plant flying the emulated servo and pump on simulation time."""
+    def run(index):
+        loop = None
+        clock = SimClock(speed=50.0)
+        source = PlantSource(Plant())
+        rack = DeviceRack(str(tmp_path / f'devices{index}'), source, clock=clock.now, seed=7,
+                          speed=50.0).start()
+        try:
+            loop = PlantLoop(source, rack.actuators, 100.0, clock=clock)
+            for step in range(1500):
+                if step == 100:
+                    goal = dxl.position_from_angle(0.5)
+                    heavy = ballast_protocol.encode(ballast_protocol.SetTarget(2e-4))
+                    for device, frame in (
+                            ('wing', dxl.encode(dxl.write(1, dxl.TORQUE_ENABLE, 1))),
+                            ('wing', dxl.encode(dxl.write(1, dxl.GOAL_POSITION, goal))),
+                            ('ballast', heavy)):
+                        rack._call(device, lambda emulator: emulator.feed(frame, clock.now()))
+                loop.step()
+            return source.state
+        finally:
+            rack.stop()
+
+    first, second = run(1), run(2)
+    assert first.z > 0.2 and first.wing_angle == pytest.approx(0.5, abs=1e-3)
+    assert first == second
 
 
 def test_the_emulated_servo_reports_the_angle_the_plant_flies(tmp_path):
@@ -187,15 +288,49 @@ def test_the_emulated_servo_reports_the_angle_the_plant_flies(tmp_path):
     rack = DeviceRack(str(tmp_path / 'devices'), clock=lambda: clock_now[0]).start()
     try:
         wing = rack.emulators['wing']
-        wing.feed(dxl.encode(dxl.InstructionPacket(1, dxl.INST_WRITE, bytes((dxl.TORQUE_ENABLE[0], 0, 1)))), 0.0)
+        wing.feed(
+            dxl.encode(
+                dxl.InstructionPacket(1, dxl.INST_WRITE, bytes((dxl.TORQUE_ENABLE[0], 0, 1)))
+            ),
+            0.0,
+        )
         goal = dxl.position_from_angle(math.radians(-25.0))
-        wing.feed(dxl.encode(dxl.InstructionPacket(1, dxl.INST_WRITE, bytes((dxl.GOAL_POSITION[0], 0))
-                                                   + dxl.pack_value(goal, 4))), 0.0)
+        wing.feed(
+            dxl.encode(
+                dxl.InstructionPacket(
+                    1, dxl.INST_WRITE, bytes((dxl.GOAL_POSITION[0], 0)) + dxl.pack_value(goal, 4)
+                )
+            ),
+            0.0,
+        )
         source = PlantSource(Plant())
         for _ in range(200):
             clock_now[0] += 0.01
             source.step_to(0.01, *rack.actuators(clock_now[0]))
-        assert source.state.wing_angle == pytest.approx(math.radians(-25.0), abs=2 * math.pi / 4096)
+        assert source.state.wing_angle == pytest.approx(
+            math.radians(-25.0), abs=2 * math.pi / 4096
+        )
         assert rack.emulators['ballast'].reading().flags & ballast_protocol.FLAG_MOVING == 0
     finally:
         rack.stop()
+
+
+def test_a_flood_weighs_the_buoy_down_for_its_duration_then_the_water_leaves():
+    source = PlantSource(Plant(initial_state=[0.0, 2.0, 0.0, 0.0, 0.0, 0.0]))
+    assert source.inject('flood', duration=5.0, value=0.5) == 'plant: flood of 0.5 kg for 5 s'
+    density = source.plant.dynamics.params.reference_density
+    for _ in range(300):                                # 3 s flooded
+        source.step_to(0.01, math.pi / 2, 0.0)
+    flooded = source.state
+    assert flooded.ballast_volume == pytest.approx(0.5 / density)
+    assert flooded.net_buoyancy_mass == pytest.approx(0.5, rel=0.01)
+    assert flooded.z > 2.05 and flooded.w > 0.0         # sinking
+    for _ in range(300):                                # past the 5 s: dry again
+        source.step_to(0.01, math.pi / 2, 0.0)
+    assert source.state.ballast_volume == 0.0
+    with pytest.raises(ValueError, match="plant does not support fault 'leak'"):
+        source.inject('leak')
+    assert source.inject('flood') == 'plant: flood of 0.8 kg until cleared'
+    assert source.inject('clear') == 'plant: cleared all faults'
+    source.step_to(0.01, math.pi / 2, 0.0)
+    assert source.state.ballast_volume == 0.0

@@ -2,16 +2,15 @@
 import io
 import json
 import os
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
-
-import numpy as np
-import pytest
 
 from buoy_sim.dynamics import Dynamics
 from buoy_sim.sweep import main as sweep_main
 from buoy_sim.sweep import sweep
+import numpy as np
+import pytest
 
 KEYS = {'alpha_w_deg', 'm0_kg', 'speed_mps', 'forward_mps', 'heave_mps', 'glide_angle_deg',
         'pitch_deg', 'angle_of_attack_deg', 'range_per_10m_m', 'x_at_depth_m', 't_at_depth_s'}
@@ -145,7 +144,9 @@ def test_cli_rejects_bad_arguments(tmp_path, args, message):
 
 
 def test_cli_reports_bad_parameter_file(tmp_path):
-    (tmp_path / 'bad.yaml').write_text('vehicle:\n  mass: -3\n')
+    (tmp_path / 'bad.yaml').write_text(
+        'plant:\n  ros__parameters:\n    vehicle:\n      mass: -3.0\n'
+    )
     result = run_cli('--alpha-w', '30', '--m0', '0.3', '--params', 'bad.yaml',
                      tmp_path=tmp_path)
     assert result.returncode == 2 and 'vehicle.mass' in result.stderr

@@ -1,4 +1,5 @@
-"""Byte-level codecs of the buoy's serial devices (no ROS, no I/O).
+"""
+Byte-level codecs of the buoy's serial devices (no ROS, no I/O).
 
 Each module turns a byte stream into dataclasses and dataclasses back into bytes,
 with framing, checksums and resynchronisation after garbage:

@@ -1,4 +1,5 @@
-"""Keller Series 30 (e.g. PAA-33X) RS485 bus protocol, "KELLER bus" functions (subset).
+"""
+Keller Series 30 (e.g. PAA-33X) RS485 bus protocol, "KELLER bus" functions (subset).
 
 From KELLER "Communication protocol Series 30 and Series 40" (Class.Group 5.20/5.21).
 A frame is ``DevAddr, Function, data..., CRC16_H, CRC16_L``: the CRC-16 (reflected
@@ -9,13 +10,18 @@ length each function code implies and resynchronises by sliding one byte on a ba
 Implemented functions: 48 initialise and release, 69 read serial number, 73 read a
 channel as IEEE 754 float, and exception replies (function | 0x80, code).
 Channel values are in the transmitter's units (bar for pressure, degrees Celsius for
-temperature); ``PASCAL_PER_BAR`` converts.
+temperature); ``PASCAL_PER_BAR`` converts. An F73 reply does not say which channel it
+answers, so a host parser is given the range of the one channel its host reads
+(:class:`ReadingRange`, e.g. ``P1_PAA_33X_30_BAR``): a value outside it, or not finite, is
+counted as ERROR_RANGE and not returned.
 """
-import struct
 from dataclasses import dataclass
+import math
+import struct
+import sys
 
 from .checksums import crc16_modbus
-from .stats import BufferedParser
+from .stream_parser import BufferedParser, ERROR_CHECKSUM, ERROR_RANGE
 
 FUNC_INITIALISE = 48
 FUNC_READ_SERIAL_NUMBER = 69
@@ -38,13 +44,24 @@ EXC_BAD_PARAMETER = 2
 EXC_BAD_DATA = 3
 EXC_NOT_INITIALISED = 32
 
-STAT_POWER_UP = 0x80          # /STD bit: transmitter in power-up mode
-STAT_ANALOGUE_ERROR = 0x40    # ERR2
-
 PASCAL_PER_BAR = 1e5
 
 ROLE_HOST = 'host'
 ROLE_DEVICE = 'device'
+
+
+@dataclass(frozen=True)
+class ReadingRange:
+    """The values one channel of a transmitter can report (its data sheet's range)."""
+
+    channel: int
+    low: float             # bar or degrees Celsius
+    high: float
+    unit: str
+
+
+# The modelled transmitter: PAA-33X, 30 bar absolute (0..30 bar on P1).
+P1_PAA_33X_30_BAR = ReadingRange(CHANNEL_P1, 0.0, 30.0, 'bar')
 
 
 def channel_error_bit(channel: int) -> int:
@@ -54,11 +71,15 @@ def channel_error_bit(channel: int) -> int:
 
 @dataclass(frozen=True)
 class InitialiseRequest:
+    """Function 48: initialise the transmitter at ``address``."""
+
     address: int
 
 
 @dataclass(frozen=True)
 class InitialiseResponse:
+    """Answer to function 48: device class, firmware and status."""
+
     address: int
     device_class: int      # 5 = Series 30
     group: int             # 20 = from 2002 on
@@ -70,33 +91,44 @@ class InitialiseResponse:
 
 @dataclass(frozen=True)
 class SerialNumberRequest:
+    """Function 69: read the serial number."""
+
     address: int
 
 
 @dataclass(frozen=True)
 class SerialNumberResponse:
+    """Answer to function 69."""
+
     address: int
     serial_number: int
 
 
 @dataclass(frozen=True)
 class ReadChannelRequest:
+    """Function 73: read one channel as a float."""
+
     address: int
     channel: int
 
 
 @dataclass(frozen=True)
 class ReadChannelResponse:
+    """Answer to function 73: the value (bar or degC) and the STAT byte."""
+
     address: int
     value: float           # bar or degrees Celsius, as float32
     status: int            # STAT byte
 
     def channel_error(self, channel: int) -> bool:
+        """Whether STAT flags a measuring error on ``channel``."""
         return bool(self.status & channel_error_bit(channel))
 
 
 @dataclass(frozen=True)
 class ExceptionResponse:
+    """Exception reply: ``function`` failed with exception ``code``."""
+
     address: int
     function: int
     code: int
@@ -122,10 +154,11 @@ def _payload(message) -> bytes:
         return bytes((message.address, FUNC_INITIALISE, message.device_class, message.group,
                       message.year, message.week, message.buffer_length, message.status))
     if isinstance(message, SerialNumberResponse):
-        return bytes((message.address, FUNC_READ_SERIAL_NUMBER)) + struct.pack('>I', message.serial_number)
+        return (bytes((message.address, FUNC_READ_SERIAL_NUMBER))
+                + struct.pack('>I', message.serial_number))
     if isinstance(message, ReadChannelResponse):
-        return (bytes((message.address, FUNC_READ_CHANNEL_FLOAT)) + struct.pack('>f', message.value)
-                + bytes((message.status,)))
+        return (bytes((message.address, FUNC_READ_CHANNEL_FLOAT))
+                + struct.pack('>f', message.value) + bytes((message.status,)))
     if isinstance(message, ExceptionResponse):
         return bytes((message.address, message.function | EXCEPTION_FLAG, message.code))
     if isinstance(message, UnknownRequest):
@@ -169,16 +202,26 @@ def _crc_ok(frame) -> bool:
 
 
 class KellerParser(BufferedParser):
-    """Stream parser; role ROLE_HOST parses transmitter replies, ROLE_DEVICE host requests."""
+    """
+    Stream parser; role ROLE_HOST parses transmitter replies, ROLE_DEVICE host requests.
 
-    def __init__(self, role: str = ROLE_HOST):
+    ``reading_range`` (host role): the range F73 replies must fall in (the channel the host
+    reads); without it only non-finite values are refused.
+    """
+
+    def __init__(self, role: str = ROLE_HOST, reading_range: ReadingRange = None):
         if role not in (ROLE_HOST, ROLE_DEVICE):
             raise ValueError(f'role must be {ROLE_HOST!r} or {ROLE_DEVICE!r}, not {role!r}')
+        if reading_range is not None and role != ROLE_HOST:
+            raise ValueError('a reading range applies to the host role only')
         super().__init__()
         self.role = role
+        self.reading_range = reading_range
+        self._low, self._high = (reading_range.low, reading_range.high) if reading_range \
+            else (-sys.float_info.max, sys.float_info.max)     # finite values
 
     def _frame_length(self, function: int):
-        """Expected length, 0 if the function is unknown, None if undecidable (device role)."""
+        """Return the frame length, 0 if the function is unknown, None if undecidable (device)."""
         if self.role == ROLE_DEVICE:
             return _REQUEST_LENGTHS.get(function)
         if function & EXCEPTION_FLAG:
@@ -186,7 +229,7 @@ class KellerParser(BufferedParser):
         return _RESPONSE_LENGTHS.get(function, 0)
 
     def _known_request_within(self, length: int) -> bool:
-        """True if a whole, CRC-valid request of an implemented function starts inside buf[1:length]."""
+        """Tell whether a whole, CRC-valid known request starts inside buf[1:length]."""
         buf = self._buffer
         for start in range(1, length - 1):
             size = _REQUEST_LENGTHS.get(buf[start + 1])
@@ -195,6 +238,7 @@ class KellerParser(BufferedParser):
         return False
 
     def feed(self, data: bytes) -> list:
+        """Parse ``data``; return the complete frames it ends."""
         buf = self._buffer
         buf += data
         out = []
@@ -204,7 +248,8 @@ class KellerParser(BufferedParser):
                 self._discard(1)
                 continue
             if length is None:                    # a request for a function we do not implement
-                matched = next((n for n in _UNKNOWN_LENGTHS if n <= len(buf) and _crc_ok(buf[:n])), None)
+                matched = next((n for n in _UNKNOWN_LENGTHS
+                                if n <= len(buf) and _crc_ok(buf[:n])), None)
                 if matched is None or self._known_request_within(matched):
                     # not whole, not a frame, or garbage whose CRC happens to match across a
                     # real request: resynchronise rather than swallow the request
@@ -215,10 +260,26 @@ class KellerParser(BufferedParser):
                 break
             frame = bytes(buf[:length])
             if not _crc_ok(frame):
-                self.stats.checksum_errors += 1
+                self.stats.count(ERROR_CHECKSUM, f'CRC mismatch on a {length}-byte frame of '
+                                                 f'function {frame[1]}')
                 self._discard(1)
                 continue
             del buf[:length]
+            message = _decode(frame, self.role)
+            if type(message) is ReadChannelResponse \
+                    and not self._low <= message.value <= self._high:   # NaN fails it too
+                self._count_out_of_range(message.value)
+                continue
             self.stats.frames += 1
-            out.append(_decode(frame, self.role))
+            out.append(message)
         return out
+
+    def _count_out_of_range(self, value: float) -> None:
+        """Count an F73 value outside the reading range (or not finite) and say why."""
+        limits = self.reading_range
+        if not math.isfinite(value) or limits is None:
+            self.stats.count(ERROR_RANGE, f'F73 value {value} is not a finite number')
+            return
+        self.stats.count(ERROR_RANGE, f'F73 value {value:g} {limits.unit} outside '
+                                      f'{limits.low:g}..{limits.high:g} {limits.unit} '
+                                      f'of channel {limits.channel}')

@@ -1,4 +1,5 @@
-"""VectorNav VN-100 ASCII serial protocol (subset), from the VN-100 User Manual (UM001).
+"""
+VectorNav VN-100 ASCII serial protocol (subset), from the VN-100 User Manual (UM001).
 
 Implemented: the asynchronous ``$VNYMR`` output (yaw, pitch, roll, magnetic field,
 acceleration, angular rate), ``$VNRRG`` read register, ``$VNWRG`` write register for
@@ -10,11 +11,13 @@ tesla. Frames: body x forward, y right, z down (FRD); attitude is the 3-2-1 Eule
 sequence of the body relative to North-East-Down. The accelerometer reports specific
 force, so a level sensor at rest reads z = -9.8 m/s^2.
 """
-import math
 from dataclasses import dataclass
+import math
 
-from .ascii_line import CHECKSUM_XOR8, SentenceParser, encode_sentence, parse_float, parse_int
-from .stats import ProtocolError, UnknownMessage
+from .ascii_line import (CHECKSUM_CRC16, CHECKSUM_XOR8, encode_sentence, Number, NumberFields,
+                         SentenceParser, SIGN_NONE, SIGN_REQUIRED)
+from .stream_parser import ProtocolError, UnknownMessage
+from ..conversions import STANDARD_GRAVITY
 
 REG_ASYNC_OUTPUT_TYPE = 6
 REG_ASYNC_OUTPUT_FREQUENCY = 7
@@ -39,7 +42,34 @@ ERR_INVALID_REGISTER = 8
 ERR_UNAUTHORIZED_ACCESS = 9
 
 TESLA_PER_GAUSS = 1e-4
-YMR_FIELD_COUNT = 12
+CHECKSUMS = (CHECKSUM_XOR8, CHECKSUM_CRC16)   # UM001 3.8: 8-bit checksum or 16-bit CRC
+
+# Register 27 fields as the sensor prints them (UM001 7.2.3 example: sign, zero-padded
+# digits, fixed decimals), each within the VN-100's range: attitude +-180 / +-90 / +-180 deg,
+# accelerometer +-16 g, gyro +-2000 deg/s (data sheet); the magnetometer field by what its
+# one integer digit can print (the manual's own examples read 3.06 Gauss, beyond the
+# +-2.5 Gauss often quoted for the sensor).
+ACCEL_LIMIT = 16 * STANDARD_GRAVITY                   # m/s^2
+GYRO_LIMIT = math.radians(2000.0)             # rad/s
+MAG_LIMIT = 9.9999                            # Gauss
+YMR_FIELDS = (
+    Number('yaw', 'deg', -180.0, 180.0, 3, SIGN_REQUIRED, (3, 3)),
+    Number('pitch', 'deg', -90.0, 90.0, 3, SIGN_REQUIRED, (3, 3)),
+    Number('roll', 'deg', -180.0, 180.0, 3, SIGN_REQUIRED, (3, 3)),
+) + tuple(
+    Number(f'mag {axis}', 'Gauss', -MAG_LIMIT, MAG_LIMIT, 4, SIGN_REQUIRED, (1, 1))
+    for axis in 'xyz'
+) + tuple(
+    Number(f'accel {axis}', 'm/s^2', -ACCEL_LIMIT, ACCEL_LIMIT, 3, SIGN_REQUIRED, (2, 3))
+    for axis in 'xyz'
+) + tuple(
+    Number(f'gyro {axis}', 'rad/s', -GYRO_LIMIT, GYRO_LIMIT, 6, SIGN_REQUIRED, (1, 2))
+    for axis in 'xyz'
+)
+YMR_FIELD_COUNT = len(YMR_FIELDS)
+_YMR_VALUES = NumberFields(YMR_FIELDS)
+REGISTER = Number('register', '', 0, 255, sign=SIGN_NONE, int_digits=(1, 3), free_padding=True)
+ERROR_CODE = Number('error code', '', 1, 255, sign=SIGN_NONE, int_digits=(2, 3))
 
 ROLE_HOST = 'host'       # parse what the sensor sends
 ROLE_DEVICE = 'device'   # parse what the host sends
@@ -57,20 +87,18 @@ class YmrMeasurement:
     angular_rate: tuple       # rad/s
 
     def to_values(self) -> tuple:
-        """The 12 register-27 fields as the sensor prints them."""
-        angles = tuple('%+08.3f' % math.degrees(a) for a in (self.yaw, self.pitch, self.roll))
-        mag = tuple('%+07.4f' % (b / TESLA_PER_GAUSS) for b in self.magnetic_field)
-        acc = tuple('%+07.3f' % a for a in self.acceleration)
-        gyro = tuple('%+09.6f' % w for w in self.angular_rate)
-        return angles + mag + acc + gyro
+        """Print the 12 register-27 fields as the sensor does."""
+        wire = (math.degrees(self.yaw), math.degrees(self.pitch), math.degrees(self.roll)) \
+            + tuple(b / TESLA_PER_GAUSS for b in self.magnetic_field) \
+            + tuple(self.acceleration) + tuple(self.angular_rate)
+        return tuple(field.write(value) for field, value in zip(YMR_FIELDS, wire))
 
     @classmethod
     def from_values(cls, values) -> 'YmrMeasurement':
+        """Decode the 12 printed values; ProtocolError / RangeError naming a bad one."""
         if len(values) != YMR_FIELD_COUNT:
             raise ProtocolError(f'YMR needs {YMR_FIELD_COUNT} values, got {len(values)}')
-        names = ('yaw', 'pitch', 'roll', 'mag x', 'mag y', 'mag z', 'accel x', 'accel y',
-                 'accel z', 'gyro x', 'gyro y', 'gyro z')
-        v = [parse_float(text, name) for text, name in zip(values, names)]
+        v = _YMR_VALUES.parse(values)
         return cls(math.radians(v[0]), math.radians(v[1]), math.radians(v[2]),
                    tuple(b * TESLA_PER_GAUSS for b in v[3:6]), tuple(v[6:9]), tuple(v[9:12]))
 
@@ -107,6 +135,7 @@ class ErrorReply:
 
     @property
     def name(self) -> str:
+        """Return the error code's name in the VN-100 manual."""
         return ERROR_NAMES.get(self.code, 'unknown error')
 
 
@@ -115,7 +144,7 @@ def _register_field(register: int) -> str:
 
 
 def to_fields(message) -> tuple:
-    """The sentence fields of any VN-100 message."""
+    """Return the sentence fields of any VN-100 message."""
     if isinstance(message, YmrMeasurement):
         return ('VNYMR',) + message.to_values()
     if isinstance(message, ReadRegister):
@@ -125,7 +154,7 @@ def to_fields(message) -> tuple:
     if isinstance(message, RegisterReply):
         return ('VN' + message.command, _register_field(message.register)) + tuple(message.values)
     if isinstance(message, ErrorReply):
-        return ('VNERR', '%02d' % message.code)
+        return ('VNERR', ERROR_CODE.write(message.code))
     raise TypeError(f'not a VN-100 message: {message!r}')
 
 
@@ -142,11 +171,11 @@ def decode_fields(fields, role: str):
     if header == 'VNERR':
         if len(fields) != 2:
             raise ProtocolError(f'VNERR needs 1 field, got {len(fields) - 1}')
-        return ErrorReply(parse_int(fields[1], 'error code'))
+        return ErrorReply(ERROR_CODE.parse(fields[1]))
     if header in ('VNRRG', 'VNWRG'):
         if len(fields) < 2:
             raise ProtocolError(f'{header} without a register number')
-        register = parse_int(fields[1], 'register')
+        register = REGISTER.parse(fields[1])
         values = tuple(fields[2:])
         if role == ROLE_HOST:
             return RegisterReply(header[2:], register, values)
@@ -165,4 +194,5 @@ class Vn100Parser(SentenceParser):
         if role not in (ROLE_HOST, ROLE_DEVICE):
             raise ValueError(f'role must be {ROLE_HOST!r} or {ROLE_DEVICE!r}, not {role!r}')
         self.role = role
-        super().__init__(lambda fields: decode_fields(fields, role), accept_wildcard=role == ROLE_DEVICE)
+        super().__init__(lambda fields: decode_fields(fields, role), CHECKSUMS,
+                         accept_wildcard=role == ROLE_DEVICE)

@@ -1,4 +1,5 @@
-"""Wing hydrodynamic coefficients behind one interface, with two implementations.
+"""
+Wing hydrodynamic coefficients behind one interface, with two implementations.
 
 A model maps the wing's angle of attack alpha (rad, any value in [-pi, pi]; |alpha| > pi/2
 is reversed flow, trailing edge first) to (C_L, C_D, C_M): lift and drag coefficients on
@@ -55,6 +56,7 @@ class QuasiSteadyWing:
 
     @classmethod
     def from_parameters(cls, params):
+        """Build the wing from PlantParameters (aspect ratio, ``hydrodynamics.*`` keys)."""
         return cls(params.aspect_ratio,
                    zero_lift_drag=params['hydrodynamics.zero_lift_drag'],
                    oswald_efficiency=params['hydrodynamics.oswald_efficiency'],
@@ -74,6 +76,7 @@ class QuasiSteadyWing:
         return np.where(reversed_flow, 1.0 - forward, forward)
 
     def coefficients(self, alpha):
+        """Return (C_L, C_D, C_M) at angles of attack ``alpha`` (rad, arrays allowed)."""
         acute, _ = _acute(alpha)
         magnitude = np.abs(acute)
         sigma = self.separation(magnitude)
@@ -98,7 +101,8 @@ class CoefficientTableError(ValueError):
 
 
 class TableWing:
-    """Coefficients interpolated from a CSV table ``alpha_deg,CL,CD,CM``.
+    """
+    Coefficients interpolated from a CSV table ``alpha_deg,CL,CD,CM``.
 
     Accepted coverage: 0..90 deg or more (mirrored to negative angles with C_L and C_M odd,
     C_D even; beyond the last row up to 180 deg a front-back symmetric plate is assumed),
@@ -114,6 +118,7 @@ class TableWing:
 
     @classmethod
     def from_csv(cls, path):
+        """Read a table ``alpha_deg,CL,CD,CM`` (``#`` comments); CoefficientTableError if bad."""
         path = Path(path)
         if not path.is_file():
             raise CoefficientTableError(f'{path}: coefficient table not found')
@@ -190,6 +195,7 @@ class TableWing:
                 np.concatenate([-cm[positive][::-1], cm]))
 
     def coefficients(self, alpha):
+        """Return (C_L, C_D, C_M) at angles of attack ``alpha`` (rad), interpolated linearly."""
         alpha = np.asarray(alpha, dtype=float)
         return (np.interp(alpha, self._alpha, self._cl),
                 np.interp(alpha, self._alpha, self._cd),
@@ -197,7 +203,7 @@ class TableWing:
 
 
 def wing_model(params):
-    """The wing model the parameters select (built-in or the CSV table)."""
+    """Return the wing model the parameters select (built-in or the CSV table)."""
     if params['hydrodynamics.model'] == 'table':
         return TableWing.from_csv(params.table_path())
     return QuasiSteadyWing.from_parameters(params)

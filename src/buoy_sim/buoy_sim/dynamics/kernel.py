@@ -1,4 +1,5 @@
-"""Compiled core of the plant: loads, equations of motion, fixed-step RK4.
+"""
+Compiled core of the plant: loads, equations of motion, fixed-step RK4.
 
 Everything here is scalar float arithmetic on flat arrays so that numba can compile it
 (``cache=True``).
@@ -9,14 +10,36 @@ down). State vector ``s = [X, Z, theta, u, w, q]`` with (u, w) the body-frame ve
 through the water.
 """
 import math
+import os
 
-import numpy as np
+import numba
 from numba import njit
+import numpy as np
+
+
+def cache_directory():
+    """
+    Return where numba keeps the compiled kernel.
+
+    ``NUMBA_CACHE_DIR`` if set, else the user's cache (``$XDG_CACHE_HOME`` or ``~/.cache``,
+    then ``buoy_sim/numba``); never beside the sources, which under a symlink install are the
+    source tree.
+    """
+    if os.environ.get('NUMBA_CACHE_DIR'):
+        return os.environ['NUMBA_CACHE_DIR']
+    user_cache = os.environ.get('XDG_CACHE_HOME') or os.path.expanduser('~/.cache')
+    return os.path.join(user_cache, 'buoy_sim', 'numba')
+
+
+numba.config.CACHE_DIR = cache_directory()   # read when each function below is decorated
 
 
 def jit(function):
-    """Compile with numba, caching the machine code next to the source
-    (``NUMBA_DISABLE_JIT=1`` runs the same code as plain Python, as the benchmark's baseline)."""
+    """
+    Compile with numba, caching the machine code in cache_directory().
+
+    ``NUMBA_DISABLE_JIT=1`` runs the same code as plain Python (the benchmark's baseline).
+    """
     return njit(cache=True, fastmath=False)(function)
 
 
@@ -57,6 +80,7 @@ TABLE_ALPHA_MIN = -math.pi
 TABLE_SIZE = 1441   # 0.25 degree steps over [-pi, pi]
 TABLE_STEP = 2.0 * math.pi / (TABLE_SIZE - 1)
 
+
 @jit
 def density_at(depth, profile):
     """Sea-water density at a depth (m, down) from a (2, K) profile, clamped at the ends."""
@@ -85,7 +109,11 @@ def submerged_fraction(z, radius):
 
 @jit
 def lookup(table, alpha):
-    """(C_L, C_D, centre of pressure) interpolated linearly from the table at an angle in [-pi, pi]."""
+    """
+    (C_L, C_D, centre of pressure) interpolated linearly from the table at an angle in [-pi.
+
+    Pi].
+    """
     x = (alpha - TABLE_ALPHA_MIN) / TABLE_STEP
     k = int(x)
     if k < 0:
@@ -107,8 +135,11 @@ def loads(s, wing_angle, ballast_volume, p, table, profile):
 
 @jit
 def loads_at(s, ct, st, ca, sa, ballast_volume, p, table, profile):
-    """External loads in the body frame and diagnostics, given the cosine and sine of the
-    pitch angle (ct, st) and of the wing angle (ca, sa), which the caller already has.
+    """
+    Return the external loads in the body frame, and diagnostics.
+
+    Given the cosine and sine of the pitch angle (ct, st) and of the wing angle (ca, sa),
+    which the caller already has.
 
     Returns (Fx, Fz, M, alpha, lift, drag, submerged, bottom_penetration,
     hydro_x, hydro_z, hydro_moment): body-frame total force (N), pitch moment about
@@ -223,7 +254,9 @@ def derivatives(s, wing_angle, wing_rate, ballast_volume, p, table, profile, out
     st = math.sin(theta)
     ca = math.cos(wing_angle)
     sa = math.sin(wing_angle)
-    fx, fz, moment, _, _, _, _, _, _, _, _ = loads_at(s, ct, st, ca, sa, ballast_volume, p, table, profile)
+    fx, fz, moment, _, _, _, _, _, _, _, _ = loads_at(
+        s, ct, st, ca, sa, ballast_volume, p, table, profile
+    )
 
     m_wing = p[WING_ADDED_MASS]
     m_trans = p[MASS] + p[SPHERE_ADDED_MASS]
@@ -256,7 +289,8 @@ def derivatives(s, wing_angle, wing_rate, ballast_volume, p, table, profile, out
 @jit
 def rk4_step(s, dt, wing_angle, wing_rate, ballast_volume, ballast_rate, p, table, profile,
              work):
-    """Advance ``s`` in place by one classical RK4 step; actuators move linearly in time.
+    """
+    Advance ``s`` in place by one classical RK4 step; actuators move linearly in time.
 
     ``work`` is a (5, 6) scratch array (allocated once by the caller).
     """
@@ -286,7 +320,8 @@ def rk4_step(s, dt, wing_angle, wing_rate, ballast_volume, ballast_rate, p, tabl
 @jit
 def rk4_batch(states, wing_angles, ballast_volumes, dt, n_steps, record_every,
               p, table, profile):
-    """Integrate many cases with constant inputs; returns the recorded history.
+    """
+    Integrate many cases with constant inputs; returns the recorded history.
 
     ``states`` (N, 6) is advanced in place; the history has shape
     (N, n_steps // record_every + 1, 6) and starts with the initial states.

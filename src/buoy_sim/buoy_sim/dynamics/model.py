@@ -1,6 +1,6 @@
 """The buoy's equations of motion with their integrators and the steady-glide solver."""
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -15,22 +15,23 @@ STATE_NAMES = ('x', 'z', 'theta', 'u', 'w', 'q')
 
 @dataclass(frozen=True)
 class Loads:
-    """Loads at one state: body-frame force (N), pitch moment (N m) and diagnostics.
+    """
+    Loads at one state: body-frame force (N), pitch moment (N m) and diagnostics.
 
     Forces exclude the added-mass reactions; the moment includes the wing's Munk moment,
     so both are zero in a steady glide.
     """
 
-    force_body_x: float
-    force_body_z: float
-    moment: float
-    angle_of_attack: float
-    lift: float
-    drag: float
-    submerged_fraction: float
-    bottom_penetration: float
-    force_x: float      # total force along inertial X
-    force_z: float      # total force along inertial Z (down)
+    force_body_x: float   # N, along body x (forward)
+    force_body_z: float   # N, along body z (down)
+    moment: float         # N m, pitch, positive nose-down
+    angle_of_attack: float  # rad, of the wing
+    lift: float           # N
+    drag: float           # N
+    submerged_fraction: float  # 0..1 of the hull below the free surface
+    bottom_penetration: float  # m
+    force_x: float      # N, total force along inertial X
+    force_z: float      # N, total force along inertial Z (down)
 
 
 @dataclass(frozen=True)
@@ -41,22 +42,25 @@ class SteadyGlide:
     m0: float             # kg
     u: float              # m/s, body surge through the water
     w: float              # m/s, body heave through the water
-    theta: float          # rad
-    angle_of_attack: float
-    lift: float
-    drag: float
-    stable: bool
+    theta: float          # rad, nose-down
+    angle_of_attack: float  # rad, of the wing
+    lift: float           # N
+    drag: float           # N
+    stable: bool          # the linearisation's eigenvalues are all in the left half plane
 
     @property
     def forward(self):
+        """Horizontal speed through the water along inertial X, m/s."""
         return self.u * math.cos(self.theta) - self.w * math.sin(self.theta)
 
     @property
     def heave(self):
+        """Vertical speed through the water along inertial Z (down), m/s."""
         return self.u * math.sin(self.theta) + self.w * math.cos(self.theta)
 
     @property
     def speed(self):
+        """Speed through the water, m/s."""
         return math.hypot(self.u, self.w)
 
     @property
@@ -66,7 +70,8 @@ class SteadyGlide:
 
 
 class Dynamics:
-    """Parameters compiled for the kernel, with integrators over the state [X, Z, theta, u, w, q].
+    """
+    Parameters compiled for the kernel, with integrators over the state [X, Z, theta, u, w, q].
 
     ``hydrodynamics_on=False`` gives the ideal fluid: added mass and its Kirchhoff terms
     only, no drag, lift or damping.
@@ -81,7 +86,7 @@ class Dynamics:
         self.radius = self.params['vehicle.hull_diameter'] / 2.0
 
     def with_parameters(self, **changes):
-        """A copy with packed kernel values replaced, e.g. ``water_depth=50.0``."""
+        """Return a copy with packed kernel values replaced, e.g. ``water_depth=50.0``."""
         other = object.__new__(Dynamics)
         other.__dict__.update(self.__dict__)
         other.packed = self.packed.copy()
@@ -94,12 +99,31 @@ class Dynamics:
         return m0 / self.params.reference_density
 
     def derivatives(self, state, wing_angle, ballast_volume, wing_rate=0.0):
+        """
+        Time derivative of the state: the equations of motion, ``f(x, u)``.
+
+        ``state`` is [X m, Z m, theta rad, u m/s, w m/s, q rad/s]: inertial X forward and Z
+        down from the free surface, pitch theta nose-down, (u, w) the body-frame (x forward,
+        z down) velocity through the water, q the pitch rate. ``wing_angle`` (rad, alpha_w,
+        leading edge down relative to the hull) and ``ballast_volume`` (m^3 of water taken
+        in) are the inputs, ``wing_rate`` (rad/s) the wing's rate in the added-mass terms.
+        Returns [X', Z', theta', u', w', q'] (m/s, m/s, rad/s, m/s^2, m/s^2, rad/s^2).
+        """
         out = np.empty(6)
         kernel.derivatives(np.asarray(state, dtype=float), wing_angle, wing_rate,
                            ballast_volume, self.packed, self.table, self.profile, out)
         return out
 
     def loads(self, state, wing_angle, ballast_volume):
+        """
+        Return the external loads at ``state`` (as in :meth:`derivatives`) for the given inputs.
+
+        Body-frame force (x forward, z down, N) and pitch moment about the geometric centre
+        (N m, positive nose-down) of gravity, buoyancy, hull and wing hydrodynamics, surface
+        and bottom, with the wing's angle of attack (rad), lift and drag (N), the submerged
+        fraction of the hull (0..1), the bottom penetration (m) and the total force in the
+        inertial frame (X forward, Z down, N). See :class:`Loads`.
+        """
         state = np.asarray(state, dtype=float)
         fx, fz, moment, alpha, lift, drag, sub, pen, _, _, _ = kernel.loads(
             state, wing_angle, ballast_volume, self.packed, self.table, self.profile)
@@ -141,7 +165,8 @@ class Dynamics:
 
     def integrate_batch(self, states, wing_angles, ballast_volumes, dt, n_steps,
                         record_every=1):
-        """Fixed-step RK4 of many cases at once; ``states`` (N, 6) is advanced in place.
+        """
+        Fixed-step RK4 of many cases at once; ``states`` (N, 6) is advanced in place.
 
         Returns the history (N, n_steps // record_every + 1, 6).
         """
@@ -180,10 +205,15 @@ class Dynamics:
         return self.with_parameters(water_depth=1e9)
 
     def steady_glide(self, wing_angle, m0):
-        """Equilibrium (u, w, theta) at q = 0, fully submerged, for alpha_w and m0.
+        """
+        Return the steady glide for wing angle alpha_w (rad) and net buoyancy mass m0 (kg).
 
-        Newton iterations from several glide-path guesses; among converged roots the
-        stable one is returned (``stable`` says whether the linearisation is stable).
+        The equilibrium (u, w m/s through the water, body frame; theta rad, nose-down) at
+        q = 0, fully submerged in open water: Newton iterations (scipy ``root``) from several
+        glide-path guesses; among converged roots the stable one is returned (``stable``
+        says whether the linearisation is stable). m0 > 0 (heavy) dives, m0 < 0 climbs;
+        raises ValueError for m0 = 0 and RuntimeError if no root converges. The same
+        equilibrium as python-control's ``find_eqpt`` on :mod:`buoy_sim.dynamics.iosystem`.
         """
         if m0 == 0.0:
             raise ValueError('m0 = 0: a neutral buoy has no steady glide (it stays at rest)')

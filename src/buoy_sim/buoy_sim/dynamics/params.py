@@ -1,7 +1,15 @@
-"""Plant parameters: the default YAML, key-by-key overrides, validation and packing."""
+"""
+Plant parameters: the default ROS parameters file, key-by-key overrides, validation, packing.
+
+The model's parameters live in ``config/plant.yaml``, a standard ROS 2 parameters file whose
+node ``plant`` holds them as nested sections (``vehicle.mass``, ``wing.chord``, ...) beside
+the plant node's own parameters. They keep a form a ROS parameter can hold: a value that is
+derived unless given (``vehicle.hull_volume``, ``hydrodynamics.normal_force_90``) is 0 for
+"derived", and ``environment.density_profile`` is a flat list ``[depth, density, ...]``.
+"""
+from dataclasses import dataclass
 import math
 import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +35,8 @@ class Spec:
 
 
 HALF_PI = math.pi / 2
+NODE_NAME = 'plant'
+ROS_PARAMETERS = 'ros__parameters'
 SCHEMA = {
     'vehicle': {
         'mass': Spec(0.1, 1000.0, 'kg'),
@@ -85,7 +95,7 @@ SCHEMA = {
 
 
 def default_parameter_file():
-    """The plant.yaml shipped with buoy_sim (source tree or installed share directory)."""
+    """Return the plant.yaml shipped with buoy_sim (source tree or installed share directory)."""
     source = Path(__file__).resolve().parents[2] / 'config' / 'plant.yaml'
     if source.is_file():
         return source
@@ -99,16 +109,41 @@ def default_parameter_file():
 
 
 def _read_yaml(path):
+    """
+    Return the model sections of a ROS parameters file (node ``/**`` then ``plant``.
+
+    In that order).
+
+    Entries of ``ros__parameters`` that are mappings are model sections; the others are the
+    plant node's own parameters (speed, step_rate, ...) and are left to the node.
+    """
     try:
         with open(path, encoding='utf-8') as stream:
             data = yaml.safe_load(stream)
     except yaml.YAMLError as error:
         raise ParameterError(f'{path}: not valid YAML: {error}') from error
+    except OSError as error:
+        raise ParameterError(f'{path}: cannot read: {error.strerror}') from error
     if data is None:
         return {}
-    if not isinstance(data, dict):
-        raise ParameterError(f'{path}: the top level must be a mapping of sections')
-    return data
+    nodes = (
+        [data.get(name) for name in ('/**', NODE_NAME, '/' + NODE_NAME)]
+        if isinstance(data, dict)
+        else []
+    )
+    blocks = [node.get(ROS_PARAMETERS) for node in nodes if isinstance(node, dict)]
+    if not any(isinstance(block, dict) for block in blocks):
+        raise ParameterError(
+            f'{path}: not a ROS 2 parameters file for the plant: '
+            f'expected "{NODE_NAME}:" (or "/**:") '
+            f'with "{ROS_PARAMETERS}:" holding the sections {", ".join(SCHEMA)}'
+        )
+    sections = {}
+    for block in blocks:
+        for name, entries in (block or {}).items():
+            if isinstance(entries, dict):
+                sections.setdefault(name, {}).update(entries)
+    return sections
 
 
 def _merge(base, override, origin):
@@ -128,9 +163,9 @@ def _merge(base, override, origin):
 
 
 def _check_number(name, value, spec):
+    if spec.nullable and (value is None or (value == 0 and not isinstance(value, bool))):
+        return None         # derived (0 in a parameters file, None from Python)
     if value is None:
-        if spec.nullable:
-            return None
         raise ParameterError(f'{name} must be a number in [{spec.low:g}, {spec.high:g}] '
                              f'{spec.unit}, got null')
     if isinstance(value, str):
@@ -144,24 +179,43 @@ def _check_number(name, value, spec):
                              f'{spec.unit}, got {value!r}')
     value = float(value)
     if not (spec.low <= value <= spec.high):
+        derived = ', or 0 for derived' if spec.nullable else ''
         raise ParameterError(f'{name} = {value:g} is out of range: allowed '
-                             f'[{spec.low:g}, {spec.high:g}] {spec.unit}'.rstrip())
+                             f'[{spec.low:g}, {spec.high:g}] {spec.unit}'.rstrip() + derived)
     return value
 
 
 def _check_profile(name, value, spec):
-    if not isinstance(value, list):
-        raise ParameterError(f'{name} must be a list of [depth_m, density_kg_m3] pairs')
+    """
+    Return a flat list [depth_m, density_kg_m3, ...] -> [(depth, density), ...].
+
+    Depths increasing.
+    """
+    if not isinstance(value, (list, tuple)) or len(value) % 2:
+        raise ParameterError(f'{name} must be a flat list of depth_m, density_kg_m3 pairs '
+                             f'(an even count of numbers), got {value!r}')
     rows = []
-    for index, row in enumerate(value):
-        if not (isinstance(row, list) and len(row) == 2):
-            raise ParameterError(f'{name}[{index}] must be a pair [depth_m, density_kg_m3]')
-        depth = _check_number(f'{name}[{index}] depth', row[0], Spec(0.0, 12000.0, 'm'))
-        density = _check_number(f'{name}[{index}] density', row[1], spec)
+    for index in range(0, len(value), 2):
+        row = index // 2
+        depth = _check_number(f'{name}[{row}] depth', value[index], Spec(0.0, 12000.0, 'm'))
+        density = _check_number(f'{name}[{row}] density', value[index + 1], spec)
         if rows and depth <= rows[-1][0]:
-            raise ParameterError(f'{name}: depths must increase strictly (row {index})')
+            raise ParameterError(f'{name}: depths must increase strictly (row {row})')
         rows.append((depth, density))
     return rows
+
+
+def ros_value(spec, value):
+    """
+    Return a validated value in the form a ROS parameter holds (None -> 0.0, profile rows.
+
+    Flat).
+    """
+    if spec.kind == 'profile':
+        return [float(number) for row in value for number in row]
+    if spec.kind == 'number':
+        return 0.0 if value is None else float(value)
+    return value
 
 
 class PlantParameters:
@@ -179,6 +233,11 @@ class PlantParameters:
         """Nested copy of all values (for logging or writing back to YAML)."""
         return {section: dict(entries) for section, entries in self._values.items()}
 
+    def ros_values(self):
+        """``{'section.key': value}`` in ROS parameter form (see :func:`ros_value`)."""
+        return {f'{section}.{key}': ros_value(SCHEMA[section][key], value)
+                for section, entries in self._values.items() for key, value in entries.items()}
+
     @property
     def aspect_ratio(self):
         """Exposed wing span over chord (the wings start at the hull surface)."""
@@ -191,6 +250,7 @@ class PlantParameters:
 
     @property
     def sphere_volume(self):
+        """Volume of the spherical hull, m^3."""
         return math.pi / 6.0 * self['vehicle.hull_diameter'] ** 3
 
     @property
@@ -217,7 +277,7 @@ class PlantParameters:
         return path if path.is_absolute() else self.base_dir / path
 
     def pack(self, hydrodynamics_on=True):
-        """The flat float vector the kernel reads (indices in kernel.py)."""
+        """Return the flat float vector the kernel reads (indices in kernel.py)."""
         p = np.zeros(kernel.N_PARAMETERS)
         mass = self['vehicle.mass']
         radius = self['vehicle.hull_diameter'] / 2.0
@@ -266,9 +326,9 @@ def _validate(values):
         checked[section] = {}
         for key, spec in specs.items():
             name = f'{section}.{key}'
-            if key not in values[section]:
+            if key not in values[section] and spec.kind != 'profile':   # a profile may be unset
                 raise ParameterError(f'{name} is missing from the parameter files')
-            value = values[section][key]
+            value = values[section].get(key, [])
             if spec.kind == 'choice':
                 if value not in spec.choices:
                     raise ParameterError(f'{name} = {value!r}: allowed values are '
@@ -319,10 +379,13 @@ def _check_relations(v):
 
 
 def load_parameters(path=None, overrides=None):
-    """Defaults from plant.yaml, then a user YAML ``path``, then a dict ``overrides``.
+    """
+    Defaults from plant.yaml, then a user parameters file ``path``, then a dict ``overrides``.
 
+    ``path`` is a ROS 2 parameters file like plant.yaml (only the keys to change).
     ``overrides`` uses dotted keys, e.g. ``{'wing.chord': 0.12}``. Relative table file
-    names are resolved from the folder of the file that set them last.
+    names are resolved from the folder of the file that set them last (from the working
+    directory when an override sets them).
     """
     default = default_parameter_file()
     values = {section: {} for section in SCHEMA}
@@ -336,4 +399,6 @@ def load_parameters(path=None, overrides=None):
     for dotted, value in (overrides or {}).items():
         section, _, key = dotted.partition('.')
         _merge(values, {section: {key: value}}, 'override')
+        if dotted == 'hydrodynamics.table_file':
+            base_dir = Path.cwd()
     return PlantParameters(_validate(values), base_dir)

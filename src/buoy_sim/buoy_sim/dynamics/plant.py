@@ -1,6 +1,6 @@
 """Stateful real-time plant: actuators plus fixed-step dynamics, for the ROS node and emulators."""
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -34,7 +34,8 @@ class PlantState:
 
 @dataclass(frozen=True)
 class SensorTruth:
-    """What ideal sensors would read now.
+    """
+    What ideal sensors would read now.
 
     ``specific_force_flu`` and ``angular_velocity_flu`` are in the REP 103 body frame
     (x forward, y left, z up): at rest and level the accelerometer reads (0, 0, +g).
@@ -51,13 +52,21 @@ class SensorTruth:
     orientation_xyzw: tuple
 
 
+def _state_vector(values):
+    state = np.array(values, dtype=float)
+    if state.shape != (6,) or not np.all(np.isfinite(state)):
+        raise ValueError('initial_state must be 6 finite numbers [X, Z, theta, u, w, q]')
+    return state
+
+
 def _check_dt(dt):
     if not (dt > 0.0 and math.isfinite(dt)):
         raise ValueError(f'dt must be a positive number of seconds, got {dt!r}')
 
 
 class Plant:
-    """The buoy with its wing servo and ballast pump, stepped at a fixed dt.
+    """
+    The buoy with its wing servo and ballast pump, stepped at a fixed dt.
 
     Starts at rest with the hull just submerged (top at the surface), wing at 0 and
     ballast at neutral trim, unless ``initial_state`` [X, Z, theta, u, w, q] is given.
@@ -76,11 +85,8 @@ class Plant:
         self._port = (p['sensors.pressure_port_x'], p['sensors.pressure_port_z'])
         self._atmosphere = p['environment.atmospheric_pressure']
         self._gravity = p['environment.gravity']
-        self._state = np.array(initial_state if initial_state is not None
-                               else [0.0, self.dynamics.radius, 0.0, 0.0, 0.0, 0.0],
-                               dtype=float)
-        if self._state.shape != (6,) or not np.all(np.isfinite(self._state)):
-            raise ValueError('initial_state must be 6 finite numbers [X, Z, theta, u, w, q]')
+        self._state = _state_vector(initial_state if initial_state is not None
+                                    else [0.0, self.dynamics.radius, 0.0, 0.0, 0.0, 0.0])
         self.wing_angle = self._clip(wing_angle, self._wing_limits, 'wing angle')
         self.ballast_volume = self._clip(ballast_volume, self._ballast_limits, 'ballast volume')
         self.wing_target = self.wing_angle
@@ -122,7 +128,8 @@ class Plant:
         self._advance(dt, self.wing_angle + move, self.ballast_volume + pumped)
 
     def step_to(self, dt, wing_angle, ballast_volume):
-        """Advance the dynamics by ``dt`` with actuator positions given from outside.
+        """
+        Advance the dynamics by ``dt`` with actuator positions given from outside.
 
         For a plant whose servo and pump are real (or emulated) hardware: the wing and the
         ballast move linearly from their present values to ``wing_angle`` (rad) and
@@ -137,6 +144,17 @@ class Plant:
         self.wing_target = float(wing_angle)
         self.ballast_target = float(ballast_volume)
         self._advance(dt, float(wing_angle), float(ballast_volume))
+
+    def reset(self, initial_state):
+        """
+        Put the body back to ``initial_state`` [X, Z, theta, u, w, q].
+
+        Time goes on (it never runs backwards) and the actuators stay where they are: they
+        are hardware, which a reset of the simulated water does not move.
+        """
+        self._state[:] = _state_vector(initial_state)
+        self.wing_velocity = 0.0
+        self.ballast_flow = 0.0
 
     def _advance(self, dt, wing_angle, ballast_volume):
         """One RK4 step with the actuators moving linearly to the given end positions."""
@@ -157,6 +175,7 @@ class Plant:
 
     @property
     def state(self):
+        """Return the PlantState now, in the model frames (X forward, Z down), SI units."""
         s = self._state
         loads = self.dynamics.loads(s, self.wing_angle, self.ballast_volume)
         p = self.dynamics.packed
@@ -180,6 +199,7 @@ class Plant:
         return self._atmosphere + self._gravity * float(np.trapezoid(densities, depths))
 
     def sensors(self):
+        """Return what ideal sensors read now (SensorTruth: pressure port, FLU body axes)."""
         s = self._state
         theta, u, w, q = s[2], s[3], s[4], s[5]
         ct, st = math.cos(theta), math.sin(theta)

@@ -1,4 +1,5 @@
-"""Pure models of the buoy's serial devices, each answering its real protocol.
+"""
+Pure models of the buoy's serial devices, each answering its real protocol.
 
 An emulator is driven explicitly: ``feed(data, now)`` returns the bytes the device
 answers, ``poll(now)`` the bytes it streams by time ``now`` (seconds, any monotonic

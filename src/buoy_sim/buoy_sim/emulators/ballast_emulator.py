@@ -17,7 +17,9 @@ class BallastEmulator(LineBoardEmulator):
     codec = ballast
     max_rate_hz = ballast.MAX_RATE_HZ
 
-    def __init__(self, pump=None, rate_hz: float = 2.0, seed: int = 0, volume_noise: float = 0.05e-6):
+    def __init__(
+        self, pump=None, rate_hz: float = 2.0, seed: int = 0, volume_noise: float = 0.05e-6
+    ):
         super().__init__(rate_hz, seed)
         self.pump = pump or PumpModel()
         self.volume_noise = volume_noise
@@ -39,6 +41,7 @@ class BallastEmulator(LineBoardEmulator):
             self._no_flow_since = None
 
     def flags(self) -> int:
+        """Return the controller flags now (ballast.FLAG_* bits)."""
         pump = self.pump
         flags = self.latched
         if pump.commanded and not self.latched:
@@ -50,9 +53,12 @@ class BallastEmulator(LineBoardEmulator):
         return flags
 
     def reading(self) -> ballast.BallastReading:
+        """Return a measured, quantised state line of the pump (m^3, m^3/s)."""
         measured = self.pump.volume + self.rng.gauss(0.0, self.volume_noise)
         measured = round(measured / VOLUME_RESOLUTION) * VOLUME_RESOLUTION
-        return ballast.BallastReading(measured, self.pump.target, self.pump.flow_rate, self.flags())
+        return ballast.BallastReading(
+            measured, self.pump.target, self.pump.flow_rate, self.flags()
+        )
 
     def _execute(self, command):
         pump = self.pump
@@ -74,11 +80,14 @@ class BallastEmulator(LineBoardEmulator):
         if isinstance(command, ballast.QueryLimits):
             return ballast.Limits(pump.min_volume, pump.max_volume, pump.max_flow_rate)
         if isinstance(command, ballast.SetRate):
-            return self._set_rate(command.rate_hz) or ballast.RateAck(self.rate_hz)
+            self._set_rate(command.rate_hz)
+            return ballast.RateAck(self.rate_hz)
         if isinstance(command, ballast.ClearFault):
             if self.faults.active(FAULT_STALL):
                 return ascii_line.DeviceError(ascii_line.ERROR_FAULT, 'pump still jammed')
             self.latched = 0
             self._no_flow_since = None
             return ballast.ClearAck()
-        return ascii_line.DeviceError(ascii_line.ERROR_UNKNOWN, f'{type(command).__name__} is controller output')
+        return ascii_line.DeviceError(
+            ascii_line.ERROR_UNKNOWN, f'{type(command).__name__} is controller output'
+        )

@@ -35,8 +35,15 @@ class DynamixelEmulator(DeviceEmulator):
     device = 'wing'
     device_faults = frozenset({FAULT_OVERLOAD})
 
-    def __init__(self, servo=None, dxl_id: int = 1, min_position: int = 1024, max_position: int = 3072,
-                 position_noise_ticks: float = 0.3, seed: int = 0):
+    def __init__(
+        self,
+        servo=None,
+        dxl_id: int = 1,
+        min_position: int = 1024,
+        max_position: int = 3072,
+        position_noise_ticks: float = 0.3,
+        seed: int = 0,
+    ):
         if not 0 <= dxl_id <= dxl.MAX_ID:
             raise ValueError(f'Dynamixel ID must be 0..{dxl.MAX_ID}, got {dxl_id}')
         super().__init__(seed)
@@ -57,6 +64,7 @@ class DynamixelEmulator(DeviceEmulator):
 
     @property
     def dxl_id(self) -> int:
+        """Return the servo ID in the control table."""
         return self.table[dxl.ID[0]]
 
     def _put(self, item, value: int) -> None:
@@ -74,12 +82,19 @@ class DynamixelEmulator(DeviceEmulator):
 
     def _update(self, now: float) -> None:
         self.servo.step(now)
-        present = dxl.position_from_angle(self.servo.angle + self.rng.gauss(0.0, self.position_noise_ticks)
-                                          * 2 * math.pi / dxl.TICKS_PER_REVOLUTION)
+        present = dxl.position_from_angle(
+            self.servo.angle
+            + self.rng.gauss(0.0, self.position_noise_ticks)
+            * 2
+            * math.pi
+            / dxl.TICKS_PER_REVOLUTION
+        )
         goal = self._get(dxl.GOAL_POSITION)
         self._put(dxl.PRESENT_POSITION, present)
         self._put(dxl.PRESENT_VELOCITY, round(self.servo.velocity / dxl.VELOCITY_UNIT))
-        moving = self.servo.torque_enabled and abs(goal - present) > self._get(dxl.MOVING_THRESHOLD)
+        moving = self.servo.torque_enabled and abs(goal - present) > self._get(
+            dxl.MOVING_THRESHOLD
+        )
         self._put(dxl.MOVING, int(moving))
         self._put(dxl.TORQUE_ENABLE, int(self.servo.torque_enabled))
         self._put(dxl.HARDWARE_ERROR_STATUS, self.hardware_error)
@@ -87,10 +102,13 @@ class DynamixelEmulator(DeviceEmulator):
     def _answer(self, data: bytes) -> list:
         replies = []
         for packet in self._parser.feed(data):
-            if not isinstance(packet, dxl.InstructionPacket) or packet.id not in (self.dxl_id, dxl.BROADCAST_ID):
+            if not isinstance(packet, dxl.InstructionPacket) or packet.dxl_id not in (
+                self.dxl_id,
+                dxl.BROADCAST_ID,
+            ):
                 continue
-            if packet.id == dxl.BROADCAST_ID and packet.instruction != dxl.INST_PING:
-                self._execute(packet)                        # broadcasts get no status, except Ping
+            if packet.dxl_id == dxl.BROADCAST_ID and packet.instruction != dxl.INST_PING:
+                self._execute(packet)  # broadcasts get no status, except Ping
                 continue
             error, params = self._execute(packet)
             if self.hardware_error:

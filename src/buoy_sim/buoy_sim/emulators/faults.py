@@ -10,8 +10,12 @@ FAULT_UNPLUG = 'unplug'                      # silence, and the pty bridge remov
 FAULT_OVERLOAD = 'overload'                  # wing servo: overload hardware error
 FAULT_STALL = 'stall'                        # ballast pump: motor runs, no flow
 FAULT_LEAK = 'leak'                          # hull: leak contact wet
+FAULT_FREEZE = 'freeze'                      # imu: repeats its last sample, noise and all
+FAULT_FLOOD = 'flood'                        # plant: the buoy takes on value kg of water
 
-LINE_FAULTS = frozenset({FAULT_GARBAGE, FAULT_CORRUPT_CHECKSUM, FAULT_TRUNCATE, FAULT_SILENCE, FAULT_UNPLUG})
+LINE_FAULTS = frozenset(
+    {FAULT_GARBAGE, FAULT_CORRUPT_CHECKSUM, FAULT_TRUNCATE, FAULT_SILENCE, FAULT_UNPLUG}
+)
 DEFAULT_GARBAGE_BYTES = 8
 
 
@@ -41,16 +45,20 @@ class FaultState:
         self._value[fault] = value
 
     def expire(self, now: float) -> None:
+        """End the faults whose duration is over at ``now`` (s)."""
         for fault in [f for f, until in self._until.items() if until <= now]:
             del self._until[fault]
             del self._value[fault]
 
     def active(self, fault: str) -> bool:
+        """Whether ``fault`` is active."""
         return fault in self._until
 
     def value(self, fault: str, default: float) -> float:
+        """Return ``fault``'s value, or ``default`` if it was given none (0)."""
         return self._value.get(fault) or default
 
     @property
     def names(self) -> tuple:
+        """Return the active faults, sorted."""
         return tuple(sorted(self._until))

@@ -17,7 +17,9 @@ class KellerEmulator(DeviceEmulator):
                  serial_number: int = 123456, full_scale: float = 30e5,
                  noise: float = 20.0, temperature_noise: float = 0.01, seed: int = 0):
         if not 1 <= address <= keller.MAX_DEVICE_ADDRESS:
-            raise ValueError(f'Keller address must be 1..{keller.MAX_DEVICE_ADDRESS}, got {address}')
+            raise ValueError(
+                f'Keller address must be 1..{keller.MAX_DEVICE_ADDRESS}, got {address}'
+            )
         super().__init__(seed)
         self.values = values
         self.address = address
@@ -48,7 +50,9 @@ class KellerEmulator(DeviceEmulator):
             self.initialised = True
             return keller.InitialiseResponse(self.address, 5, 20, 10, 30, 10, status)
         if isinstance(request, keller.UnknownRequest):
-            return keller.ExceptionResponse(self.address, request.function, keller.EXC_NOT_IMPLEMENTED)
+            return keller.ExceptionResponse(
+                self.address, request.function, keller.EXC_NOT_IMPLEMENTED
+            )
         function = _FUNCTION_OF[type(request)]
         if not self.initialised:
             return keller.ExceptionResponse(self.address, function, keller.EXC_NOT_INITIALISED)

@@ -1,8 +1,6 @@
 """Base of the emulated bespoke boards (hull, ballast): NMEA-style lines, a streamed reading."""
-import math
-
 from buoy_drivers.protocols import ascii_line
-from buoy_drivers.protocols.stats import ProtocolError, UnknownMessage
+from buoy_drivers.protocols.stream_parser import ProtocolError, RangeError, UnknownMessage
 
 from .device import DeviceEmulator
 
@@ -19,30 +17,18 @@ class LineBoardEmulator(DeviceEmulator):
         super().__init__(seed)
         self.rate_hz = rate_hz
         self._framer = ascii_line.LineFramer()
-        self._next = None
 
-    def next_due(self):
-        if self.rate_hz <= 0.0:
-            return None
-        if self._next is None:
-            self._next = self.now
-        return self._next
+    def stream_rate(self) -> float:
+        """Return the streaming rate, Hz (0 = off)."""
+        return self.rate_hz
 
     def _stream(self) -> list:
-        due = self.next_due()
-        if due is None or due > self.now:
-            return []
-        period = 1.0 / self.rate_hz
-        self._next = due + (math.floor((self.now - due) / period) + 1) * period
-        return [self.codec.encode(self.reading())]
+        return [self.codec.encode(self.reading()) for _ in range(self._frames_due())]
 
-    def _set_rate(self, rate_hz: float):
-        if not 0.0 <= rate_hz <= self.max_rate_hz:
-            return ascii_line.DeviceError(ascii_line.ERROR_RANGE,
-                                          f'rate {rate_hz:g} Hz outside 0..{self.max_rate_hz:g}')
+    def _set_rate(self, rate_hz: float) -> None:
+        """Stream at ``rate_hz`` from now (the codec refuses rates outside 0..max_rate_hz)."""
         self.rate_hz = rate_hz
-        self._next = None
-        return None
+        self._restart_stream()
 
     def _answer(self, data: bytes) -> list:
         checksum_errors = self._framer.stats.checksum_errors
@@ -55,6 +41,9 @@ class LineBoardEmulator(DeviceEmulator):
             except UnknownMessage as error:
                 replies.append(ascii_line.DeviceError(ascii_line.ERROR_UNKNOWN, str(error)))
                 continue
+            except RangeError as error:
+                replies.append(ascii_line.DeviceError(ascii_line.ERROR_RANGE, str(error)))
+                continue
             except ProtocolError as error:
                 replies.append(ascii_line.DeviceError(ascii_line.ERROR_SYNTAX, str(error)))
                 continue
@@ -62,6 +51,7 @@ class LineBoardEmulator(DeviceEmulator):
         return [self.codec.encode(reply) for reply in replies]
 
     def reading(self):
+        """Return the reading to stream now (the subclass)."""
         raise NotImplementedError
 
     def _execute(self, command):

@@ -1,8 +1,11 @@
-"""Expose an emulator on a pseudo-terminal at a stable path, with unplug and replug.
+"""
+Expose an emulator on a pseudo-terminal at a stable path, with unplug and replug.
 
 A background thread reads what the host writes to the pty, feeds it to the emulator,
 writes the answers back, and calls ``poll()`` when the emulator's next streamed frame
-is due (monotonic clock). ``unplug()`` closes the pty and removes the symlink, so an open
+is due on the bridge's clock: the monotonic clock, or a simulation clock running ``speed``
+times faster than the wall clock (the bridge divides its waits by ``speed``). ``unplug()``
+closes the pty and removes the symlink, so an open
 port errors like a pulled USB adapter; ``replug()`` creates a new pty behind the same
 symlink. An emulator whose ``unplug`` fault is active is unplugged the same way until
 the fault ends. Bytes the host does not read are dropped once the pty buffer is full.
@@ -20,10 +23,15 @@ READ_SIZE = 4096
 class PtyBridge:
     """Run one emulator behind ``link_path`` (a symlink to the pty's slave device)."""
 
-    def __init__(self, emulator, link_path: str, clock=time.monotonic):
+    def __init__(self, emulator, link_path: str, clock=time.monotonic, speed: float = 1.0):
+        if not speed > 0:
+            raise ValueError(
+                f'speed must be positive (clock seconds per wall second), got {speed!r}'
+            )
         self.emulator = emulator
         self.link_path = os.path.abspath(link_path)
         self.clock = clock
+        self.speed = speed
         self._lock = threading.RLock()
         self._master = self._slave = None
         self._wake_read, self._wake_write = os.pipe()
@@ -33,16 +41,21 @@ class PtyBridge:
 
     # -- public API (thread-safe) ----------------------------------------------------------
     def start(self) -> 'PtyBridge':
+        """Open the pty, link it and start the thread; returns self."""
         if not os.path.isdir(os.path.dirname(self.link_path)):
-            raise FileNotFoundError(f'directory of the device link does not exist: {self.link_path}')
+            raise FileNotFoundError(
+                f'directory of the device link does not exist: {self.link_path}'
+            )
         with self._lock:
             self._open()
-        self._thread = threading.Thread(target=self._run, name=f'pty-{os.path.basename(self.link_path)}',
-                                        daemon=True)
+        self._thread = threading.Thread(
+            target=self._run, name=f'pty-{os.path.basename(self.link_path)}', daemon=True
+        )
         self._thread.start()
         return self
 
     def stop(self) -> None:
+        """Stop the thread, close the pty and remove the link."""
         self._stopping.set()
         self._wake()
         if self._thread is not None:
@@ -53,14 +66,14 @@ class PtyBridge:
         os.close(self._wake_write)
 
     def unplug(self) -> None:
-        """The device disappears: the pty closes and the symlink is removed."""
+        """Unplug the device: the pty closes and the symlink is removed."""
         with self._lock:
             self._unplugged_by_call = True
             self._close()
         self._wake()
 
     def replug(self) -> None:
-        """The device comes back on a new pty behind the same symlink."""
+        """Plug the device back in, on a new pty behind the same symlink."""
         with self._lock:
             self._unplugged_by_call = False
             if self._master is None and not self.emulator.unplugged:
@@ -80,12 +93,13 @@ class PtyBridge:
 
     @property
     def plugged(self) -> bool:
+        """Whether the pty is open (the device is plugged in)."""
         with self._lock:
             return self._master is not None
 
     @property
     def device_path(self) -> str:
-        """The pty slave the symlink points to now ('' while unplugged)."""
+        """Return the pty slave the symlink points to now ('' while unplugged)."""
         with self._lock:
             return os.ttyname(self._slave) if self._slave is not None else ''
 
@@ -139,7 +153,7 @@ class PtyBridge:
         due = self.emulator.next_due()
         if due is None or self._master is None:
             return IDLE_WAIT
-        return min(IDLE_WAIT, max(0.0, due - self.clock()))
+        return min(IDLE_WAIT, max(0.0, (due - self.clock()) / self.speed))
 
     def _run(self) -> None:
         while not self._stopping.is_set():

@@ -1,30 +1,42 @@
-"""Physical truth the sensor emulators measure, and a scripted source of it.
+"""
+Physical truth the sensor emulators measure, and a scripted source of it.
 
-A value source is any callable ``source(now) -> truth``; the simulator passes the plant,
-tests pass a lambda or a ``ScriptedValues``.
+An emulator's value source is any callable ``source(now) -> truth``: the device rack passes
+one method of its own value source per emulator (``DiveProfile.pressure``, or the plant's
+``PlantSource.imu``, ...), tests pass a lambda or a ``ScriptedValues``.
 """
 import bisect
 from dataclasses import dataclass
 
+from buoy_drivers.conversions import STANDARD_GRAVITY
+
+EARTH_FIELD_NED = (20e-6, 0.0, 45e-6)   # T, the Earth's field (north, east, down), mid latitudes
+
 
 @dataclass(frozen=True)
 class PressureTruth:
+    """What the depth transmitter measures."""
+
     pressure: float = 101325.0      # Pa, absolute, at the pressure port
     temperature: float = 15.0       # degrees Celsius
 
 
 @dataclass(frozen=True)
 class ImuTruth:
+    """What the VN-100 measures (defaults: level, at rest, facing north)."""
+
     yaw: float = 0.0                # rad, 3-2-1 Euler angles of body FRD relative to NED
     pitch: float = 0.0
     roll: float = 0.0
     angular_rate: tuple = (0.0, 0.0, 0.0)          # rad/s, body FRD
-    specific_force: tuple = (0.0, 0.0, -9.80665)   # m/s^2, body FRD (level, at rest)
-    magnetic_field: tuple = (20e-6, 0.0, 45e-6)    # T, body FRD
+    specific_force: tuple = (0.0, 0.0, -STANDARD_GRAVITY)   # m/s^2, body FRD
+    magnetic_field: tuple = EARTH_FIELD_NED                 # T, body FRD
 
 
 @dataclass(frozen=True)
 class HullTruth:
+    """What the hull board measures inside the hull."""
+
     internal_pressure: float = 101325.0   # Pa, absolute
     temperature: float = 20.0             # degrees Celsius
     relative_humidity: float = 0.4        # 0..1

@@ -3,57 +3,68 @@ import math
 
 from buoy_drivers.protocols import vn100
 from buoy_drivers.protocols.ascii_line import LineFramer
-from buoy_drivers.protocols.stats import ProtocolError, UnknownMessage
+from buoy_drivers.protocols.stream_parser import ProtocolError, UnknownMessage
 
 from .device import DeviceEmulator
+from .faults import FAULT_FREEZE
 from .values import ImuTruth
 
 
 class Vn100Emulator(DeviceEmulator):
-    """Streams $VNYMR at the configured rate; answers RRG 6/7/27 and WRG 6/7, else $VNERR."""
+    """
+    Streams $VNYMR at the configured rate; answers RRG 6/7/27 and WRG 6/7, else $VNERR.
+
+    The ``freeze`` fault makes it repeat its last sample, noise and all, as a wedged AHRS
+    filter does: the stream goes on at its rate, its values stop changing.
+    """
 
     device = 'imu'
+    device_faults = frozenset({FAULT_FREEZE})
 
-    def __init__(self, values=lambda now: ImuTruth(), rate_hz: int = 40, seed: int = 0,
-                 attitude_noise: float = math.radians(0.05), heading_noise: float = math.radians(0.3),
-                 gyro_noise: float = 1e-3, accel_noise: float = 1e-2, mag_noise: float = 1e-7):
+    def __init__(
+        self,
+        values=lambda now: ImuTruth(),
+        rate_hz: int = 40,
+        seed: int = 0,
+        attitude_noise: float = math.radians(0.05),
+        heading_noise: float = math.radians(0.3),
+        gyro_noise: float = 1e-3,
+        accel_noise: float = 1e-2,
+        mag_noise: float = 1e-7,
+    ):
         if rate_hz not in vn100.ASYNC_FREQUENCIES_HZ:
-            raise ValueError(f'VN-100 output rate must be one of {vn100.ASYNC_FREQUENCIES_HZ} Hz, got {rate_hz}')
+            raise ValueError(
+                f'VN-100 output rate must be one of {vn100.ASYNC_FREQUENCIES_HZ} Hz, got {rate_hz}'
+            )
         super().__init__(seed)
         self.values = values
         self.output_type = vn100.ADOR_YMR
         self.rate_hz = rate_hz
         self.noise = (attitude_noise, heading_noise, gyro_noise, accel_noise, mag_noise)
-        self._framer = LineFramer(accept_wildcard=True)
-        self._next = None
+        self._framer = LineFramer(vn100.CHECKSUMS, accept_wildcard=True)
+        self._last = None
 
-    def next_due(self):
-        if self.output_type != vn100.ADOR_YMR:
-            return None
-        if self._next is None:
-            self._next = self.now
-        return self._next
+    def stream_rate(self) -> float:
+        """Return the $VNYMR rate, Hz, while the output type is YMR; else 0."""
+        return self.rate_hz if self.output_type == vn100.ADOR_YMR else 0.0
 
     def measurement(self) -> vn100.YmrMeasurement:
-        """One noisy, quantised (by printing) YMR sample of the truth now."""
+        """One noisy, quantised (by printing) YMR sample of the truth now (frozen: the last)."""
+        if self._last is not None and self.faults.active(FAULT_FREEZE):
+            return self._last
         attitude, heading, gyro, accel, mag = self.noise
         truth = self.values(self.now)
         g = self.rng.gauss
         yaw = math.remainder(truth.yaw + g(0.0, heading), 2 * math.pi)
-        return vn100.YmrMeasurement(
+        self._last = vn100.YmrMeasurement(
             yaw, truth.pitch + g(0.0, attitude), truth.roll + g(0.0, attitude),
             tuple(b + g(0.0, mag) for b in truth.magnetic_field),
             tuple(a + g(0.0, accel) for a in truth.specific_force),
             tuple(w + g(0.0, gyro) for w in truth.angular_rate))
+        return self._last
 
     def _stream(self) -> list:
-        due = self.next_due()
-        if due is None or due > self.now:
-            return []
-        period = 1.0 / self.rate_hz
-        missed = math.floor((self.now - due) / period)      # a late poll sends one sample, not a burst
-        self._next = due + (missed + 1) * period
-        return [vn100.encode(self.measurement())]
+        return [vn100.encode(self.measurement()) for _ in range(self._frames_due())]
 
     def _answer(self, data: bytes) -> list:
         checksum_errors = self._framer.stats.checksum_errors
@@ -84,7 +95,10 @@ class Vn100Emulator(DeviceEmulator):
         if isinstance(command, vn100.WriteRegister):
             if command.register == vn100.REG_YMR:
                 return vn100.ErrorReply(vn100.ERR_UNAUTHORIZED_ACCESS)
-            if command.register not in (vn100.REG_ASYNC_OUTPUT_TYPE, vn100.REG_ASYNC_OUTPUT_FREQUENCY):
+            if command.register not in (
+                vn100.REG_ASYNC_OUTPUT_TYPE,
+                vn100.REG_ASYNC_OUTPUT_FREQUENCY,
+            ):
                 return vn100.ErrorReply(vn100.ERR_INVALID_REGISTER)
             if not command.values:
                 return vn100.ErrorReply(vn100.ERR_NOT_ENOUGH_PARAMETERS)
@@ -102,6 +116,8 @@ class Vn100Emulator(DeviceEmulator):
                 if value not in vn100.ASYNC_FREQUENCIES_HZ:
                     return vn100.ErrorReply(vn100.ERR_INVALID_PARAMETER)
                 self.rate_hz = value
-            self._next = None
+            self._restart_stream()
             return vn100.RegisterReply('WRG', command.register, (str(value),))
-        return vn100.ErrorReply(vn100.ERR_INVALID_COMMAND)   # a reply-only sentence sent to the sensor
+        return vn100.ErrorReply(
+            vn100.ERR_INVALID_COMMAND
+        )  # a reply-only sentence sent to the sensor

@@ -1,0 +1,68 @@
+description: >
+  Hardware in the loop on the bench: the real wing servo and ballast pump on their serial
+  ports (udev names /dev/buoy/wing and /dev/buoy/ballast, or BUOY_WING_PORT and
+  BUOY_BALLAST_PORT) with their drivers; the plant flies the angle and volume those drivers
+  report and emulates the depth transmitter, IMU and hull board on pseudo-terminals for
+  their drivers; the recorder. Real time (speed 1), on the plant's /clock.
+grace_period: 5.0
+use_sim_time: true
+nodes:
+  - name: plant
+    package: buoy_sim
+    executable: plant
+    required: true
+    use_sim_time: false         # the plant is the clock
+    parameters:
+      - $(find-pkg-share buoy_sim)/config/plant.yaml
+      - $(find-pkg-share buoy_bringup)/config/hil.yaml
+      - {device_dir: $(env BUOY_DEVICE_DIR runs/devices)}
+  - name: depth_driver
+    package: buoy_drivers
+    executable: depth_driver
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_drivers)/config/drivers.yaml
+      - {port: $(env BUOY_DEVICE_DIR runs/devices)/depth}
+  - name: imu_driver
+    package: buoy_drivers
+    executable: imu_driver
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_drivers)/config/drivers.yaml
+      - {port: $(env BUOY_DEVICE_DIR runs/devices)/imu}
+  - name: hull_driver
+    package: buoy_drivers
+    executable: hull_driver
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_drivers)/config/drivers.yaml
+      - {port: $(env BUOY_DEVICE_DIR runs/devices)/hull}
+  - name: wing_driver
+    package: buoy_drivers
+    executable: wing_driver
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_drivers)/config/drivers.yaml
+      - {port: $(env BUOY_WING_PORT /dev/buoy/wing)}
+  - name: ballast_driver
+    package: buoy_drivers
+    executable: ballast_driver
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_drivers)/config/drivers.yaml
+      - {port: $(env BUOY_BALLAST_PORT /dev/buoy/ballast)}
+  - name: safety
+    package: buoy_control
+    executable: safety
+    respawn: true               # a respawned supervisor restores the latch from mission/state
+  - name: mission
+    package: buoy_control
+    executable: mission
+    respawn: true
+  - name: recorder
+    package: buoy_log
+    executable: recorder
+    respawn: true
+    parameters:
+      - $(find-pkg-share buoy_bringup)/config/hil.yaml
+      - {output: $(env BUOY_BAG )}

@@ -1,0 +1,241 @@
+"""
+The safety supervisor's logic: causes, the abort latch and the emergency command (no ROS).
+
+The supervisor watches the sensors and the mission node's heartbeat on its own. While
+armed (a mission is past its self-test), any cause latches an abort: the emergency ascent
+(ballast at its lightest, wings to Argo mode) with the first cause's reason. Nothing but
+:meth:`SafetySupervisor.reset` leaves the latch, and only once no sensor cause is active.
+"""
+from collections import deque
+from dataclasses import dataclass, field
+
+from .machine import Command
+from .phases import ACTIVE_PHASES, MOVING_PHASES, Phase
+
+OVER_DEPTH = 'over_depth'
+PHASE_OVERTIME = 'phase_overtime'
+MISSION_OVERTIME = 'mission_overtime'
+STUCK = 'stuck'
+STALLED = 'stalled'
+LEAK = 'leak'
+HULL_PRESSURE = 'hull_pressure'
+STALE = 'stale'
+FROZEN = 'frozen'
+ACTUATOR_FAULT = 'actuator_fault'
+HEARTBEAT_LOST = 'heartbeat_lost'
+COMMANDED = 'commanded'
+MISSION_ABORT = 'mission_abort'
+CAUSES = (OVER_DEPTH, PHASE_OVERTIME, MISSION_OVERTIME, STUCK, STALLED, LEAK, HULL_PRESSURE,
+          STALE, FROZEN, ACTUATOR_FAULT, HEARTBEAT_LOST, COMMANDED, MISSION_ABORT)
+# Causes that must have cleared before a reset: the hardware is still unsafe while they hold.
+BLOCKING_CAUSES = frozenset({OVER_DEPTH, LEAK, HULL_PRESSURE, STALE, FROZEN, ACTUATOR_FAULT})
+# Causes read from the age of the latest message: they hold only if a second check agrees.
+# A node waking after a stall can run its check timer before it takes the readings that
+# queued meanwhile (they would have refreshed the age); the next check has taken them.
+AGE_CAUSES = frozenset({STALE, HEARTBEAT_LOST})
+OVERTIME_GRACE = 5.0    # s: the mission's own timeouts fire first; this is the backstop
+AT_TARGET = 2e-6        # m^3: the pump has reached its target
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Thresholds in SI units (see the mission schema's ``limits`` and ``vehicle``)."""
+
+    max_depth: float
+    mission_timeout: float
+    stale_after: dict
+    hull_pressure: tuple
+    stuck_window: float
+    stuck_min_motion: float
+    stall_window: float
+    stall_min_speed: float
+    stall_min_buoyancy: float
+    heartbeat_timeout: float
+    water_depth: float
+    bottom_margin: float
+    surface_depth: float
+    water_density: float
+    lightest_volume: float       # m^3, the emergency ballast target
+    argo_wing_angle: float       # rad, the emergency wing angle
+    imu_frozen_after: float = 1.0  # s of one IMU reading repeated exactly: frozen
+
+    @classmethod
+    def from_mission(cls, mission):
+        """Return the limits a validated Mission sets."""
+        limits, vehicle = mission.limits, mission.vehicle
+        return cls(limits.max_depth, limits.mission_timeout, dict(vars(limits.stale_after)),
+                   tuple(limits.hull_pressure), limits.stuck.window, limits.stuck.min_motion,
+                   limits.stall.window, limits.stall.min_speed, limits.stall.min_buoyancy,
+                   limits.heartbeat_timeout, mission.water_depth, limits.bottom_margin,
+                   limits.surface_depth, vehicle.water_density, vehicle.ballast_range[0],
+                   vehicle.argo_wing_angle, limits.imu_frozen_after)
+
+
+@dataclass(frozen=True)
+class Trigger:
+    """A cause that holds: its name, a reason with the numbers, and when it was seen (s)."""
+
+    cause: str
+    reason: str
+    time: float
+
+
+@dataclass
+class Heartbeat:
+    """What the last MissionState said, and when it arrived (s)."""
+
+    time: float
+    phase: Phase
+    phase_elapsed: float
+    phase_timeout: float
+    mission_elapsed: float
+
+
+@dataclass
+class SafetySupervisor:
+    """Causes -> latched abort; see the module docstring."""
+
+    limits: SafetyLimits
+    armed: bool = False
+    latched: Trigger = None
+    heartbeat: Heartbeat = None
+    armed_at: float = None
+    _depths: deque = field(default_factory=deque)
+    _phase: Phase = Phase.IDLE
+    _phase_since: float = 0.0
+    _slow_since: float = None
+    _active: dict = field(default_factory=dict)
+    _seen: frozenset = frozenset()
+
+    def on_heartbeat(self, beat):
+        """Take a MissionState: arms the supervisor once the mission is past its self-test."""
+        if beat.phase != self._phase:
+            self._phase, self._phase_since = beat.phase, beat.time
+            self._depths.clear()
+            self._slow_since = None
+        self.heartbeat = beat
+        if not self.armed and beat.phase in ACTIVE_PHASES - {Phase.SELF_TEST}:
+            self.armed, self.armed_at = True, beat.time
+
+    def set_limits(self, limits):
+        """Take new limits (a new mission); ignored while armed: a mission keeps its own."""
+        if not self.armed:
+            self.limits = limits
+
+    def causes(self, now, sensors):
+        """Every cause that holds now, as Triggers (whether or not armed)."""
+        lim, s, found = self.limits, sensors, []
+
+        def add(cause, reason):
+            found.append(Trigger(cause, reason, now))
+
+        if s.depth is not None and s.depth > lim.max_depth:
+            add(OVER_DEPTH, f'depth {s.depth:.2f} m below max_depth {lim.max_depth:g} m')
+        if s.leak:
+            add(LEAK, 'leak detected in the hull')
+        low, high = lim.hull_pressure
+        if s.hull_pressure is not None and not low <= s.hull_pressure <= high:
+            add(HULL_PRESSURE, f'hull pressure {s.hull_pressure:.0f} Pa outside '
+                f'{low:.0f}..{high:.0f} Pa')
+        stale = s.stale(now, lim.stale_after)
+        if stale:
+            add(STALE, 'stale: ' + ', '.join(f'{name} {s.age(name, now):.1f} s > '
+                                             f'{lim.stale_after[name]:g} s' for name in stale))
+        frozen = s.imu_frozen_for()
+        if frozen > lim.imu_frozen_after:
+            add(FROZEN, f'imu frozen: one reading repeated for {frozen:.1f} s > '
+                f'{lim.imu_frozen_after:g} s')
+        if s.wing_error or not s.wing_torque:
+            add(ACTUATOR_FAULT, f'wing servo hardware error {s.wing_error} '
+                f'(torque {"on" if s.wing_torque else "off"})')
+        if s.ballast_fault:
+            add(ACTUATOR_FAULT, f'ballast pump fault {s.ballast_fault}')
+        if self.armed:
+            self._motion_causes(now, s, add)
+        return found
+
+    def _motion_causes(self, now, s, add):
+        lim, beat = self.limits, self.heartbeat
+        if beat is not None and now - beat.time > lim.heartbeat_timeout:
+            add(HEARTBEAT_LOST, f'no mission heartbeat for {now - beat.time:.1f} s '
+                f'(> {lim.heartbeat_timeout:g} s)')
+        if beat is not None and beat.phase_timeout > 0 and (
+                beat.phase_elapsed > beat.phase_timeout + OVERTIME_GRACE):
+            add(PHASE_OVERTIME, f'phase {beat.phase.name.lower()} at {beat.phase_elapsed:.0f} s '
+                f'> timeout {beat.phase_timeout:g} s')
+        if now - self.armed_at > lim.mission_timeout + OVERTIME_GRACE:
+            add(MISSION_OVERTIME, f'mission running {now - self.armed_at:.0f} s > '
+                f'mission_timeout {lim.mission_timeout:g} s')
+        moving = self._phase in MOVING_PHASES
+        if s.depth is not None and moving:
+            self._depths.append((now, s.depth))
+            while self._depths and now - self._depths[0][0] > lim.stuck_window:
+                self._depths.popleft()
+            depths = [d for _, d in self._depths]
+            if now - self._phase_since >= lim.stuck_window and (
+                    max(depths) - min(depths) < lim.stuck_min_motion):
+                add(STUCK, f'depth within {max(depths) - min(depths):.3f} m for '
+                    f'{lim.stuck_window:g} s in {self._phase.name.lower()}')
+        mid_water = s.depth is not None and (
+            lim.surface_depth < s.depth < lim.water_depth - lim.bottom_margin)
+        buoyant = s.ballast_volume is not None and s.ballast_target is not None and (
+            abs(s.ballast_volume) * lim.water_density >= lim.stall_min_buoyancy
+            and abs(s.ballast_volume - s.ballast_target) < AT_TARGET)
+        slow = abs(s.velocity.value()) < lim.stall_min_speed
+        if moving and mid_water and buoyant and slow:
+            if self._slow_since is None:
+                self._slow_since = now
+            if now - self._slow_since >= lim.stall_window:
+                add(STALLED, f'{abs(s.velocity.value()):.4f} m/s for '
+                    f'{now - self._slow_since:.0f} s '
+                    f'with {s.ballast_volume * 1e6:+.0f} mL of ballast')
+        else:
+            self._slow_since = None
+
+    def step(self, now, sensors):
+        """
+        Evaluate the causes; returns (newly latched Trigger or None, [new Triggers]).
+
+        New Triggers are the causes that started holding since the last step (each is
+        reported once); the first while armed and unlatched latches the abort. An age cause
+        (AGE_CAUSES) counts from the second step in a row that sees it.
+        """
+        seen = self.causes(now, sensors)
+        found = [t for t in seen if t.cause not in AGE_CAUSES or t.cause in self._seen]
+        self._seen = frozenset(t.cause for t in seen)
+        current = {t.cause: t for t in found}
+        new = [t for t in found if t.cause not in self._active]
+        self._active = current
+        if not self.armed:
+            return None, []
+        latched = None
+        if self.latched is None and found:
+            latched = self.latched = found[0]
+        return latched, new
+
+    def trigger(self, cause, reason, now):
+        """Latch an abort from outside (operator command or the mission's own abort)."""
+        if self.latched is not None:
+            return None
+        self.armed = True
+        self.armed_at = self.armed_at if self.armed_at is not None else now
+        self.latched = Trigger(cause, reason, now)
+        return self.latched
+
+    def reset(self, now, sensors):
+        """Leave the latch and disarm; returns '' or why not (a blocking cause holds)."""
+        if self.latched is None:
+            return 'not latched'
+        blocking = [t for t in self.causes(now, sensors) if t.cause in BLOCKING_CAUSES]
+        if blocking:
+            return 'cause still holds: ' + '; '.join(t.reason for t in blocking)
+        self.latched = None
+        self.armed = False
+        self.armed_at = None
+        self._depths.clear()
+        self._slow_since = None
+        return ''
+
+    def emergency_command(self):
+        """Maximum positive buoyancy, wings to Argo mode."""
+        return Command(self.limits.argo_wing_angle, self.limits.lightest_volume)

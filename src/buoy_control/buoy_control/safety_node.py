@@ -1,0 +1,210 @@
+"""
+safety: the independent safety supervisor and actuator mux (``ros2 run buoy_control safety``).
+
+It owns the drivers' command topics ``wing/command`` and ``ballast/command``: it forwards
+the mission node's ``mission/wing_command`` and ``mission/ballast_command`` while nothing is
+latched, and once an abort latches it drops them and sends the emergency ascent instead
+(at once, then every ``emergency_period``). It watches the sensors itself and the mission
+node through its heartbeat (``mission/state``), so the abort happens even when the mission
+node is wedged or killed. Limits: the running mission's (``mission/plan``), else the
+parameters. Services ``safety/abort`` (AbortMission) and ``safety/reset`` (std_srvs/Trigger).
+"""
+import math
+
+from buoy_msgs.msg import (BallastCommand, MissionEvent, MissionState, SafetyStatus,
+                           WingCommand)
+from buoy_msgs.srv import AbortMission
+from buoy_runtime import diagnostics, node as runtime
+from buoy_runtime.parameters import declare, floating
+from rclpy.node import Node
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from . import ros_io
+from .mission import load_mission, MissionError
+from .phases import Phase
+from .safety import COMMANDED, Heartbeat, MISSION_ABORT, SafetyLimits, SafetySupervisor
+from .sensors import Sensors
+
+PARAMETERS = (
+    floating('check_rate', 20.0, 'Cause checks per second (also on every depth reading), Hz',
+             1.0, 200.0),
+    floating('status_rate', 2.0, 'safety/status rate (also on every change), Hz', 0.5, 50.0),
+    floating('emergency_period', 1.0, 'Re-send period of the emergency command while latched, s',
+             0.1, 10.0),
+    floating('water_depth', 10.0, 'Water depth until a mission gives its own, m', 0.5, 12000.0),
+    floating('max_depth', 9.0, 'Over-depth limit until a mission gives its own, m',
+             0.1, 12000.0),
+    floating('heartbeat_timeout', 3.0, 'Mission silence before an abort, until a mission '
+             'gives its own, s', 0.1, 600.0),
+    floating('lightest_volume', -500e-6, 'Emergency ballast target, m^3 (light: negative)',
+             -0.01, 0.0),
+    floating('argo_wing_angle', math.pi / 2, 'Emergency wing angle, rad', 1.3, math.pi / 2),
+)
+
+
+def default_limits(values):
+    """Build SafetyLimits from the parameters, the rest at the mission schema's defaults."""
+    text = (f"name: safety-defaults\nwater_depth: {values['water_depth']!r}\n"
+            f"vehicle: {{ballast_range: [{values['lightest_volume'] * 1e6!r}, 500.0], "
+            f"argo_wing_angle: {math.degrees(values['argo_wing_angle'])!r}}}\n"
+            f"limits: {{max_depth: {values['max_depth']!r}, mission_timeout: 1.0e+7, "
+            f"heartbeat_timeout: {values['heartbeat_timeout']!r}}}\n"
+            'segments: [ascent: {}]\n')
+    return SafetyLimits.from_mission(load_mission(text, 'safety parameters'))
+
+
+class SafetyNode(Node):
+    """The thin ROS side of the SafetySupervisor (see the module docstring)."""
+
+    def __init__(self):
+        super().__init__('safety')
+        self.values = declare(self, PARAMETERS)
+        try:
+            limits = default_limits(self.values)
+        except MissionError as error:
+            raise ValueError(f'parameters inconsistent: {error}') from error
+        self.sensors = Sensors()
+        self.supervisor = SafetySupervisor(limits)
+        self.first_heartbeat = True
+        self.last_emergency = float('-inf')
+        self.sensor_subscriptions = ros_io.subscribe_sensors(self, self.sensors, self.check)
+        self.wing_publisher = self.create_publisher(WingCommand, 'wing/command', 10)
+        self.ballast_publisher = self.create_publisher(BallastCommand, 'ballast/command', 10)
+        self.status_publisher = self.create_publisher(SafetyStatus, 'safety/status', 10)
+        self.event_publisher = self.create_publisher(MissionEvent, 'safety/events', 50)
+        self.create_subscription(WingCommand, 'mission/wing_command', self.forward_wing, 10)
+        self.create_subscription(BallastCommand, 'mission/ballast_command',
+                                 self.forward_ballast, 10)
+        self.create_subscription(MissionState, 'mission/state', self.on_heartbeat, 10)
+        self.create_subscription(MissionEvent, 'mission/events', self.on_mission_event, 50)
+        self.create_subscription(String, 'mission/plan', self.on_plan, ros_io.PLAN_QOS)
+        self.create_service(AbortMission, 'safety/abort', self.on_abort)
+        self.create_service(Trigger, 'safety/reset', self.on_reset)
+        self.create_timer(1.0 / self.values['check_rate'], self.check)
+        self.create_timer(1.0 / self.values['status_rate'], self.publish_status)
+        self.diagnostics = diagnostics.DiagnosticsPublisher(self, self.report)
+
+    # --- the mux -------------------------------------------------------------------
+    def forward_wing(self, command):
+        """Pass a mission wing command on unless the abort is latched."""
+        if self.supervisor.latched is None:
+            self.wing_publisher.publish(command)
+
+    def forward_ballast(self, command):
+        """Pass a mission ballast command on unless the abort is latched."""
+        if self.supervisor.latched is None:
+            self.ballast_publisher.publish(command)
+
+    def send_emergency(self, now):
+        """Publish the emergency commands (wing and ballast to ascend)."""
+        wing, ballast = ros_io.command_messages(self, self.supervisor.emergency_command())
+        self.wing_publisher.publish(wing)
+        self.ballast_publisher.publish(ballast)
+        self.last_emergency = now
+
+    # --- inputs ----------------------------------------------------------------------
+    def on_heartbeat(self, state):
+        """Take the mission's state as its heartbeat; restore a latch after a restart."""
+        now = ros_io.seconds(self)
+        phase = Phase(state.phase) if state.phase in Phase._value2member_map_ else Phase.IDLE
+        self.supervisor.on_heartbeat(Heartbeat(now, phase, state.phase_elapsed,
+                                               state.phase_timeout, state.mission_elapsed))
+        if self.first_heartbeat and phase == Phase.ABORT:
+            # Started (or respawned) while the mission is aborted: restore the latch.
+            self.latch(self.supervisor.trigger(MISSION_ABORT, state.abort_reason or 'aborted',
+                                               now), now)
+        self.first_heartbeat = False
+
+    def on_mission_event(self, event):
+        """Latch on the mission's own abort event."""
+        if event.kind == MissionEvent.KIND_ABORT:
+            now = ros_io.seconds(self)
+            self.latch(self.supervisor.trigger(MISSION_ABORT, f'mission: {event.message}', now),
+                       now)
+
+    def on_plan(self, message):
+        """Take the limits of a new mission plan (kept as they are if it is unreadable)."""
+        try:
+            mission = load_mission(message.data, 'mission/plan')
+        except MissionError as error:
+            self.get_logger().error(f'mission/plan unreadable, keeping the limits: {error}')
+            return
+        self.supervisor.set_limits(SafetyLimits.from_mission(mission))
+
+    def on_abort(self, request, response):
+        """Serve ``abort``: latch the emergency ascent (fails if already latched)."""
+        now = ros_io.seconds(self)
+        latched = self.supervisor.trigger(COMMANDED, request.reason or 'operator abort', now)
+        self.latch(latched, now)
+        response.success = latched is not None
+        response.message = ('latched: emergency ascent' if latched else
+                            f'already latched: {self.supervisor.latched.reason}')
+        return response
+
+    def on_reset(self, request, response):
+        """Serve ``reset``: clear the latch when it is safe; refuse with the reason."""
+        now = ros_io.seconds(self)
+        before = self.supervisor.latched
+        refusal = self.supervisor.reset(now, self.sensors)
+        response.success = not refusal
+        response.message = refusal or f'reset (was: {before.reason})'
+        if not refusal:
+            self.event_publisher.publish(ros_io.event_message(
+                self, 'reset', 'info', Phase.ABORT, Phase.IDLE, response.message, before.cause))
+            self.get_logger().info(response.message)
+            self.publish_status()
+        return response
+
+    # --- checks ----------------------------------------------------------------------
+    def check(self):
+        """Run the checks now; latch on a trigger and repeat the emergency commands."""
+        now = ros_io.seconds(self)
+        latched, triggers = self.supervisor.step(now, self.sensors)
+        for trigger in triggers:
+            self.event_publisher.publish(ros_io.event_message(
+                self, 'safety_trigger', 'warn', self.supervisor.heartbeat.phase
+                if self.supervisor.heartbeat else Phase.IDLE, Phase.ABORT, trigger.reason,
+                trigger.cause))
+        self.latch(latched, now)
+        if self.supervisor.latched is not None and (
+                now - self.last_emergency >= self.values['emergency_period']):
+            self.send_emergency(now)
+
+    def latch(self, trigger, now):
+        """Act on a newly latched Trigger (None: nothing new)."""
+        if trigger is None:
+            return
+        self.send_emergency(now)
+        phase = self.supervisor.heartbeat.phase if self.supervisor.heartbeat else Phase.IDLE
+        self.event_publisher.publish(ros_io.event_message(
+            self, 'abort', 'error', phase, Phase.ABORT, f'abort latched: {trigger.reason}',
+            trigger.cause))
+        self.get_logger().error(f'abort latched ({trigger.cause}): {trigger.reason}')
+        self.publish_status()
+
+    def publish_status(self):
+        """Publish safety/status: armed, latched and the causes active now."""
+        latched = self.supervisor.latched
+        active = sorted({t.cause for t in self.supervisor.causes(ros_io.seconds(self),
+                                                                 self.sensors)})
+        message = SafetyStatus(armed=self.supervisor.armed, latched=latched is not None,
+                               cause=latched.cause if latched else '',
+                               reason=latched.reason if latched else '', active=active)
+        message.header.stamp = self.get_clock().now().to_msg()
+        self.status_publisher.publish(message)
+
+    def report(self):
+        """Return the safety DiagnosticStatus: ERROR while latched, else OK."""
+        latched = self.supervisor.latched
+        if latched is not None:
+            level, text = diagnostics.ERROR, f'latched ({latched.cause}): {latched.reason}'
+        else:
+            level, text = diagnostics.OK, 'armed' if self.supervisor.armed else 'disarmed'
+        return [diagnostics.status('safety', level, text, values=(
+            ('armed', self.supervisor.armed), ('latched', latched is not None)))]
+
+
+def main(args=None):
+    """Run the safety executable."""
+    runtime.main(SafetyNode, 'safety', args)

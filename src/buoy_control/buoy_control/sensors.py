@@ -1,0 +1,114 @@
+"""
+The latest reading of every sensor with its age, and the vertical-velocity estimate (no ROS).
+
+Times are seconds of one clock (the node's clock in the nodes, simulated time in tests).
+"""
+from collections import deque
+from dataclasses import dataclass
+
+SENSORS = ('depth', 'imu', 'hull', 'wing', 'ballast')
+VELOCITY_WINDOW = 2.0   # s of depth samples in the velocity fit
+
+
+@dataclass
+class Sensors:
+    """Latest values (SI units) and the time each sensor was last heard (None: never)."""
+
+    depth: float = None             # m, positive down
+    wing_angle: float = None        # rad, measured alpha_w
+    wing_target: float = None       # rad, the goal the servo reports
+    wing_error: int = 0             # WingState.hardware_error bits
+    wing_torque: bool = True
+    ballast_volume: float = None    # m^3, + heavy
+    ballast_target: float = None    # m^3, the target the pump reports
+    ballast_fault: int = 0          # BallastState.FAULT_*
+    ballast_at_limit: bool = False
+    hull_pressure: float = None     # Pa, internal, absolute
+    leak: bool = False
+
+    def __post_init__(self):
+        self.heard = dict.fromkeys(SENSORS)
+        self.velocity = VerticalVelocity()
+        self.imu_reading = None      # the latest IMU values, compared exactly
+        self.imu_changed = None      # s: when they last differed from the ones before
+
+    def age(self, name, now):
+        """Seconds since ``name`` was last heard; infinite if never."""
+        heard = self.heard[name]
+        return float('inf') if heard is None else now - heard
+
+    def stale(self, now, stale_after):
+        """Names of the sensors older than ``stale_after[name]`` (s), in SENSORS order."""
+        return [name for name in SENSORS if self.age(name, now) > stale_after[name]]
+
+    def on_depth(self, now, depth, sampled=None):
+        """Take a depth (m, + down) heard at ``now``, sampled at ``sampled`` (s; None: ``now``)."""
+        self.depth = depth
+        self.heard['depth'] = now
+        self.velocity.add(sampled or now, depth)
+
+    def on_imu(self, now, reading=None):
+        """
+        Take an IMU message heard at ``now`` (s).
+
+        ``reading``: its values as a tuple (orientation, angular rates), compared exactly
+        with the last; None: not compared (then the IMU is never frozen).
+        """
+        if reading is None or reading != self.imu_reading:
+            self.imu_reading, self.imu_changed = reading, now
+        self.heard['imu'] = now
+
+    def imu_frozen_for(self):
+        """
+        Seconds the IMU has repeated one reading exactly (0: it changes, or never heard).
+
+        A real sensor's noise never repeats to the last digit: a reading that does not
+        change is a wedged sensor or filter, even while its messages keep coming.
+        """
+        if self.imu_reading is None:
+            return 0.0
+        return self.heard['imu'] - self.imu_changed
+
+    def on_hull(self, now, pressure, leak):
+        """Take the hull pressure (Pa) and the leak flag heard at ``now`` s."""
+        self.hull_pressure, self.leak = pressure, leak
+        self.heard['hull'] = now
+
+    def on_wing(self, now, angle, target, hardware_error, torque_enabled):
+        """Take the wing angle and target (rad) and its servo state."""
+        self.wing_angle, self.wing_target = angle, target
+        self.wing_error, self.wing_torque = hardware_error, torque_enabled
+        self.heard['wing'] = now
+
+    def on_ballast(self, now, volume, target, fault, at_limit):
+        """Take the ballast volume and target (m^3), fault and limit flag."""
+        self.ballast_volume, self.ballast_target = volume, target
+        self.ballast_fault, self.ballast_at_limit = fault, at_limit
+        self.heard['ballast'] = now
+
+
+class VerticalVelocity:
+    """Least-squares slope of depth over the last VELOCITY_WINDOW seconds, m/s (+ down)."""
+
+    def __init__(self, window=VELOCITY_WINDOW):
+        self.window = window
+        self.samples = deque()
+
+    def add(self, now, depth):
+        """Add a depth (m) at ``now`` s; forget samples older than the window."""
+        self.samples.append((now, depth))
+        while self.samples and now - self.samples[0][0] > self.window:
+            self.samples.popleft()
+
+    def value(self):
+        """Return the slope, or 0.0 with fewer than 3 samples or no time spread."""
+        n = len(self.samples)
+        if n < 3:
+            return 0.0
+        t0 = self.samples[0][0]
+        mean_t = sum(t - t0 for t, _ in self.samples) / n
+        mean_z = sum(z for _, z in self.samples) / n
+        spread = sum((t - t0 - mean_t) ** 2 for t, _ in self.samples)
+        if spread <= 0.0:
+            return 0.0
+        return sum((t - t0 - mean_t) * (z - mean_z) for t, z in self.samples) / spread

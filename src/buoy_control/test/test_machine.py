@@ -1,0 +1,248 @@
+"""The mission state machine: its table, every guard, and whole missions against the plant."""
+import math
+
+from buoy_control.desk import fly
+from buoy_control.machine import MissionMachine, NEXT_SEGMENT, TRANSITIONS
+from buoy_control.mission import load_mission_file
+from buoy_control.phases import ACTIVE_PHASES, Phase
+from buoy_control.plan import make_plan
+import pytest
+
+ARGO = math.pi / 2
+
+ARGO_SEGMENT = """  - argo_profile: {park_depth: 3.0, park_time: 20, profile_depth: 6.0, cycles: 2}
+"""
+GLIDE_SEGMENT = """  - glide: {yos: 2, top: 2.0, bottom: 6.0, wing_angle: 30, dive_buoyancy: 0.12,
+             climb_buoyancy: 0.12}
+"""
+HOLD_SEGMENT = """  - hold: {depth: 9.5, duration: 30}
+"""
+
+
+def started(mission, plan, feeder):
+    machine = MissionMachine()
+    feed = feeder(machine)
+    assert machine.start(mission, plan) == ''
+    return machine, feed
+
+
+def test_every_phase_is_in_the_table_and_every_guard_is_a_method():
+    reached = {t.target for t in TRANSITIONS} | {s for t in TRANSITIONS for s in t.source}
+    assert set(Phase) <= reached | {NEXT_SEGMENT}
+    for transition in TRANSITIONS:
+        assert callable(getattr(MissionMachine, 'guard_' + transition.guard)), transition.guard
+
+
+def test_phase_numbers_are_the_message_constants():
+    from buoy_msgs.msg import MissionState
+    for phase in Phase:
+        assert getattr(MissionState, 'PHASE_' + phase.name) == phase.value
+
+
+def test_self_test_waits_for_every_sensor_and_for_the_actuators(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    machine.step(0.0)
+    assert machine.phase == Phase.SELF_TEST
+    assert 'depth stale' in machine.self_test_failures(0.0)
+    feed.at(1.0, 0.4)
+    machine.sensors.on_ballast(1.0, 0.0, 50e-6, 0, False)    # the pump kept an old target
+    machine.step(1.0)
+    assert machine.phase == Phase.SELF_TEST
+    assert 'pump has not taken the commanded target' in machine.self_test_failures(1.0)
+    events = feed.run(1.1, 2.0, lambda t: 0.4)
+    assert machine.phase != Phase.SELF_TEST
+    assert events[0].message.endswith('every sensor fresh, wing servo and pump answer')
+
+
+def test_self_test_overtime_aborts_naming_what_failed(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    machine.step(0.0)
+    machine.sensors.leak = True
+    events = feed.run(0.1, 21.0, lambda t: 0.4)
+    assert machine.phase == Phase.ABORT
+    assert 'self_test overtime' in machine.abort_reason and 'leak' in machine.abort_reason
+    assert events[-1].kind == 'abort' and events[-1].cause == 'phase_overtime'
+
+
+def test_mode_switch_waits_for_the_servo_and_times_out_when_it_jams(make_mission, feeder):
+    mission, plan = make_mission(GLIDE_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 1.0, lambda t: 0.4, follow=False)
+    assert machine.phase == Phase.MODE_SWITCH
+    assert machine.command.wing_angle == pytest.approx(math.radians(30))
+    feed.run(1.1, 5.0, lambda t: 0.4, follow=False)     # the wing stays at 90 deg
+    assert machine.phase == Phase.MODE_SWITCH
+    feed.run(5.1, 12.0, lambda t: 0.4, follow=False)
+    assert machine.phase == Phase.ABORT and 'mode_switch overtime' in machine.abort_reason
+
+
+def test_argo_profile_phases_in_order_with_cycles(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    phases = [e.to_phase for e in feed.run(0.0, 1.0, lambda t: 0.4)]
+
+    def depth_now(t):
+        return {Phase.MODE_SWITCH: 0.4, Phase.DESCENT: 3.0, Phase.PARK: 3.0,
+                Phase.PROFILE_DESCENT: 6.0, Phase.ASCENT: 0.4, Phase.SURFACE: 0.4}.get(
+                    machine.phase, 0.4)
+    for second in range(2, 400):
+        events = feed.run(second, second + 0.9, depth_now)
+        phases += [e.to_phase for e in events]
+        if machine.phase == Phase.COMPLETE:
+            break
+    cycle = [Phase.DESCENT, Phase.PARK, Phase.PROFILE_DESCENT, Phase.ASCENT, Phase.SURFACE]
+    assert phases == [Phase.SELF_TEST, Phase.MODE_SWITCH] + cycle + cycle + [Phase.COMPLETE]
+    assert machine.cycle == 0 and machine.segment_index == 1
+
+
+def test_grounded_on_the_way_to_park_rises_and_parks_there(make_mission, feeder):
+    mission, plan = make_mission(
+        '  - argo_profile: {park_depth: 9.5, park_time: 10, profile_depth: 9.6}\n')
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == Phase.DESCENT
+    events = feed.run(2.1, 2.5, lambda t: 9.75)
+    assert machine.phase == Phase.RECOVERY
+    assert [e.kind for e in events] == ['safety_trigger', 'phase_changed']
+    assert events[0].cause == 'grounded'
+    assert machine.command.ballast_volume < 0 and machine.target_depth() == pytest.approx(9.25)
+    feed.run(2.6, 5.0, lambda t: 9.75 - 0.2 * (t - 2.6))
+    assert machine.phase == Phase.PARK and machine.target_depth() == pytest.approx(9.25)
+
+
+def test_grounded_on_the_way_to_profile_depth_profiles_from_there(make_mission, feeder):
+    mission, plan = make_mission(
+        '  - argo_profile: {park_depth: 5.0, park_time: 5, profile_depth: 9.6}\n')
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 1.0, lambda t: 0.4)
+    feed.run(1.1, 3.0, lambda t: 5.0)
+    feed.run(3.1, 10.0, lambda t: 5.0)
+    assert machine.phase == Phase.PROFILE_DESCENT
+    feed.run(10.1, 10.5, lambda t: 9.8)
+    assert machine.phase == Phase.ASCENT
+
+
+def test_inflection_flips_the_wing_only_when_the_motion_reverses(make_mission, feeder):
+    mission, plan = make_mission(GLIDE_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == Phase.GLIDE_DIVE
+    feed.run(2.1, 4.0, lambda t: 5.9 + 0.01 * (t - 2.1))     # sinking near the bottom
+    assert machine.phase == Phase.INFLECT
+    assert machine.command.wing_angle > 0 and machine.command.ballast_volume < 0
+    feed.run(4.1, 8.0, lambda t: 5.92 + 0.003 * (t - 4.1))   # still sinking, slower
+    assert machine.phase == Phase.INFLECT and machine.command.wing_angle > 0
+    events = feed.run(8.1, 11.0, lambda t: 5.93 - 0.02 * (t - 8.1))   # now rising
+    assert machine.phase == Phase.GLIDE_CLIMB
+    assert machine.command.wing_angle == pytest.approx(-math.radians(30))
+    assert 'rising' in events[-1].message
+
+
+def test_hold_reaches_its_depth_then_counts_its_duration(make_mission, feeder):
+    mission, plan = make_mission('  - hold: {depth: 4.0, duration: 30}\n')
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == Phase.HOLD
+    feed.run(2.1, 40.0, lambda t: 2.0)               # not there yet: the clock does not run
+    assert machine.phase == Phase.HOLD and machine.command.ballast_volume > 0
+    feed.run(40.1, 71.0, lambda t: 4.0)
+    assert machine.phase == Phase.COMPLETE
+
+
+@pytest.mark.parametrize('segment, phase', [
+    (ARGO_SEGMENT, Phase.DESCENT), (GLIDE_SEGMENT, Phase.GLIDE_DIVE)])
+def test_phase_overtime_aborts_a_buoy_that_does_not_sink(make_mission, feeder, segment, phase):
+    mission, plan = make_mission(segment)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == phase
+    timeout = machine.phase_timeout()
+    feed.run(2.1, 2.0 + timeout + 1.0, lambda t: 0.4)
+    assert machine.phase == Phase.ABORT and machine.abort_cause == 'phase_overtime'
+    assert machine.command.ballast_volume == mission.vehicle.ballast_range[0]
+    assert machine.command.wing_angle == pytest.approx(ARGO)
+
+
+def test_mission_overtime_aborts(make_mission, feeder):
+    mission, plan = make_mission('  - hold: {depth: 4.0, duration: 500, timeout: 900}\n',
+                                 limits='limits: {max_depth: 9.8, mission_timeout: 600}')
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    for second in range(2, 700, 10):     # the buoy never gets to 4 m: the hold never starts
+        feed.run(second, second + 9.9, lambda t: 2.0)
+    assert machine.phase == Phase.ABORT and machine.abort_cause == 'mission_overtime'
+
+
+def test_abort_latches_until_reset_and_reset_waits_for_the_supervisor(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.abort('operator', 'commanded') == ''
+    events = feed.run(2.1, 2.1, lambda t: 0.4)
+    assert machine.phase == Phase.ABORT and events[0].message.endswith('operator')
+    feed.run(2.2, 600.0, lambda t: 0.4)
+    assert machine.phase == Phase.ABORT
+    assert 'already' not in machine.start(mission, plan) and machine.phase == Phase.ABORT
+    assert machine.abort('again') != ''
+    machine.safety_latched = True
+    assert 'safety supervisor is latched' in machine.reset()
+    machine.safety_latched = False
+    assert machine.reset() == ''
+    events = feed.run(600.1, 600.1, lambda t: 0.4)
+    assert machine.phase == Phase.IDLE and events[0].kind == 'reset'
+
+
+def test_requests_out_of_place_are_refused(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine = MissionMachine()
+    assert 'no mission running' in machine.abort('x')
+    assert 'nothing to reset' in machine.reset()
+    assert machine.start(mission, plan) == ''
+    machine.step(0.0)
+    assert 'a mission is running' in machine.start(mission, plan)
+
+
+# --- whole missions against the dynamics plant -------------------------------------------
+def flown(name, physics, example, t_end=3000):
+    mission = load_mission_file(example(name), physics)
+    return mission, fly(mission, make_plan(mission, physics), t_end)
+
+
+def test_argo_cycle_against_the_plant_holds_park_in_its_dead_band(physics, example):
+    mission, run = flown('argo_cycle.yaml', physics, example)
+    assert run.phases() == [Phase.SELF_TEST, Phase.MODE_SWITCH, Phase.DESCENT, Phase.PARK,
+                            Phase.PROFILE_DESCENT, Phase.ASCENT, Phase.SURFACE, Phase.COMPLETE]
+    segment = mission.segments[0].values
+    park = [s for s in run.samples if s.phase == Phase.PARK]
+    settled = next(s.time for s in park if abs(s.depth - segment.park_depth) <= 0.1)
+    late = [s.depth for s in park if s.time > settled + 20.0]
+    assert late and max(abs(d - segment.park_depth) for d in late) <= segment.park_dead_band
+    deepest = max(s.depth for s in run.samples)
+    assert segment.profile_depth - 0.5 < deepest < mission.limits.max_depth
+    assert not run.triggers
+
+
+def test_glide_leg_against_the_plant_advances_x_through_every_yo(physics, example):
+    mission, run = flown('glide_leg.yaml', physics, example)
+    glide = [s for s in run.samples if s.phase in (Phase.GLIDE_DIVE, Phase.INFLECT,
+                                                   Phase.GLIDE_CLIMB)]
+    first_inflection = next(i for i, s in enumerate(glide) if s.phase == Phase.INFLECT)
+    kinds = [e.kind for e in run.events]
+    assert kinds.count('inflection') == 5 and kinds[-1] == 'mission_complete'
+    backwards = max(a.x - b.x for a, b in zip(glide, glide[1:]))
+    assert backwards < 0.01, f'the buoy flew backwards {backwards:.3f} m in one step'
+    v = mission.segments[0].values
+    assert min(s.depth for s in glide[first_inflection:]) > v.top - 0.6
+    assert max(s.depth for s in glide) < v.bottom + 0.6
+    assert glide[-1].x - glide[0].x > 3 * 5.0
+    assert not run.triggers
+
+
+def test_demo_mission_against_the_plant_switches_modes_and_completes(physics, example):
+    mission, run = flown('tank_demo.yaml', physics, example)
+    kinds = [e.kind for e in run.events]
+    assert kinds.count('mode_switched') == 3 and kinds[-1] == 'mission_complete'
+    assert run.machine.phase == Phase.COMPLETE and not run.triggers
+    assert ACTIVE_PHASES.isdisjoint({run.samples[-1].phase})

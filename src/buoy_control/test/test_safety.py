@@ -1,0 +1,241 @@
+"""The safety supervisor: each cause latches an abort, the latch holds, reset needs it clear."""
+import dataclasses
+import math
+
+from buoy_control.phases import Phase
+from buoy_control.safety import (ACTUATOR_FAULT, FROZEN, Heartbeat, HEARTBEAT_LOST,
+                                 HULL_PRESSURE, LEAK, MISSION_OVERTIME, OVER_DEPTH,
+                                 PHASE_OVERTIME, SafetyLimits, SafetySupervisor, STALE, STALLED,
+                                 STUCK)
+from buoy_control.sensors import Sensors
+import pytest
+
+LIMITS = SafetyLimits(
+    max_depth=9.0, mission_timeout=1000.0,
+    stale_after={'depth': 1.0, 'imu': 1.0, 'hull': 5.0, 'wing': 1.0, 'ballast': 2.0},
+    hull_pressure=(80000.0, 110000.0), stuck_window=60.0, stuck_min_motion=0.05,
+    stall_window=20.0, stall_min_speed=0.005, stall_min_buoyancy=0.03, heartbeat_timeout=3.0,
+    water_depth=10.0, bottom_margin=0.3, surface_depth=0.5, water_density=1025.0,
+    lightest_volume=-500e-6, argo_wing_angle=math.pi / 2)
+
+
+class World:
+    """A healthy buoy sinking at 0.1 m/s from 1 m, heard every 0.1 s, with a heartbeat."""
+
+    def __init__(self):
+        self.sensors = Sensors()
+        self.supervisor = SafetySupervisor(LIMITS)
+        self.depth_of_time = lambda t: 1.0 + 0.1 * t
+        self.volume = 100e-6
+        self.phase = Phase.DESCENT
+        self.phase_elapsed = None
+        self.heartbeat = True
+        self.silent = set()
+        self.imu_frozen = False
+        self.hull_pressure = 100000.0
+
+    def run(self, start, end, period=0.1):
+        """Step from start to end s; returns the triggers that appeared."""
+        triggers = []
+        for index in range(int(round((end - start) / period)) + 1):
+            now = start + index * period
+            s = self.sensors
+            if 'depth' not in self.silent:
+                s.on_depth(now, self.depth_of_time(now))
+            if 'imu' not in self.silent:
+                rate = 0.0 if self.imu_frozen else 1e-3 * math.sin(now)   # noise: never twice
+                s.on_imu(now, (0.0, 0.0, 0.0, 1.0, 0.0, rate, 0.0))
+            if 'hull' not in self.silent:
+                s.on_hull(now, self.hull_pressure, s.leak)
+            if 'wing' not in self.silent:
+                s.on_wing(now, math.pi / 2, math.pi / 2, s.wing_error, s.wing_torque)
+            if 'ballast' not in self.silent:
+                s.on_ballast(now, self.volume, self.volume, s.ballast_fault, False)
+            if self.heartbeat:
+                elapsed = self.phase_elapsed if self.phase_elapsed is not None else now
+                self.supervisor.on_heartbeat(Heartbeat(now, self.phase, elapsed, 300.0, now))
+            triggers += self.supervisor.step(now, s)[1]
+        return triggers
+
+
+def over_depth(world):
+    world.depth_of_time = lambda t: 9.5
+
+
+def leak(world):
+    world.sensors.leak = True
+
+
+def hull_pressure(world):
+    world.hull_pressure = 70000.0
+
+
+def stale_depth(world):
+    world.silent.add('depth')
+
+
+def stale_imu(world):
+    world.silent.add('imu')
+
+
+def frozen_imu(world):
+    world.imu_frozen = True
+
+
+def servo_error(world):
+    world.sensors.wing_error = 32
+
+
+def pump_stall(world):
+    world.sensors.ballast_fault = 1
+
+
+def heartbeat_lost(world):
+    world.heartbeat = False
+
+
+def phase_overtime(world):
+    world.phase_elapsed = 400.0
+
+
+def stuck(world):
+    world.depth_of_time = lambda t: 3.0
+    world.volume = 10e-6
+
+
+def stalled(world):
+    world.depth_of_time = lambda t: 3.0
+
+
+CAUSES = [(over_depth, OVER_DEPTH, 'depth 9.50 m below max_depth 9 m'),
+          (leak, LEAK, 'leak detected'), (hull_pressure, HULL_PRESSURE, 'hull pressure 70000 Pa'),
+          (stale_depth, STALE, 'stale: depth'), (stale_imu, STALE, 'stale: imu'),
+          (frozen_imu, FROZEN, 'imu frozen: one reading repeated for'),
+          (servo_error, ACTUATOR_FAULT, 'wing servo hardware error 32'),
+          (pump_stall, ACTUATOR_FAULT, 'ballast pump fault 1'),
+          (heartbeat_lost, HEARTBEAT_LOST, 'no mission heartbeat'),
+          (phase_overtime, PHASE_OVERTIME, 'phase descent at 400 s > timeout 300 s'),
+          (stuck, STUCK, 'depth within 0.000 m for 60 s in descent'),
+          (stalled, STALLED, 'with +100 mL of ballast')]
+
+
+@pytest.mark.parametrize('inject, cause, reason', CAUSES, ids=[c[0].__name__ for c in CAUSES])
+def test_each_cause_latches_an_abort_that_stays_latched(inject, cause, reason):
+    world = World()
+    assert world.run(0.0, 5.0) == []
+    assert world.supervisor.armed and world.supervisor.latched is None
+    inject(world)
+    world.run(5.1, 80.0)
+    latched = world.supervisor.latched
+    assert latched is not None and latched.cause == cause and reason in latched.reason
+    healed = World()
+    world.depth_of_time, world.silent, world.heartbeat = healed.depth_of_time, set(), True
+    world.imu_frozen = False
+    world.sensors.leak, world.sensors.wing_error, world.sensors.ballast_fault = False, 0, 0
+    world.hull_pressure, world.phase_elapsed, world.volume = 100000.0, None, 100e-6
+    world.run(80.1, 200.0)
+    assert world.supervisor.latched == latched
+
+
+def test_an_age_cause_needs_a_second_check_that_agrees():
+    world = World()
+    world.run(0.0, 5.0)
+    supervisor = world.supervisor
+    # A check after a 3.5 s stall, before the readings queued meanwhile are taken: every
+    # sensor and the heartbeat look old to this one check only.
+    assert {t.cause for t in supervisor.causes(8.5, world.sensors)} == {STALE, HEARTBEAT_LOST}
+    assert supervisor.step(8.5, world.sensors) == (None, [])
+    world.run(8.5, 10.0)
+    assert supervisor.latched is None
+    assert supervisor.step(11.2, world.sensors) == (None, [])
+    latched, new = supervisor.step(11.3, world.sensors)
+    assert latched.cause == STALE and [t.cause for t in new] == [STALE]
+
+
+def test_mission_overtime_is_counted_by_the_supervisor_itself():
+    world = World()
+    world.depth_of_time = lambda t: 1.0 + 0.005 * t
+    world.phase_elapsed = 10.0
+    world.run(0.0, 1000.0, period=1.0)
+    assert world.supervisor.latched is None
+    world.run(1001.0, 1010.0, period=1.0)
+    assert world.supervisor.latched.cause == MISSION_OVERTIME
+
+
+def test_disarmed_supervisor_reports_but_never_latches():
+    world = World()
+    world.phase = Phase.IDLE
+    world.sensors.leak = True
+    world.run(0.0, 10.0)
+    assert not world.supervisor.armed and world.supervisor.latched is None
+    assert [t.cause for t in world.supervisor.causes(10.0, world.sensors)] == [LEAK]
+
+
+def test_self_test_does_not_arm_the_supervisor():
+    world = World()
+    world.phase = Phase.SELF_TEST
+    world.silent.add('depth')
+    world.run(0.0, 5.0)
+    assert not world.supervisor.armed and world.supervisor.latched is None
+
+
+def test_reset_waits_until_the_cause_clears_then_disarms():
+    world = World()
+    world.run(0.0, 2.0)
+    world.sensors.leak = True
+    world.run(2.1, 3.0)
+    assert world.supervisor.latched.cause == LEAK
+    assert 'leak' in world.supervisor.reset(3.0, world.sensors)
+    assert world.supervisor.latched is not None
+    world.sensors.leak = False
+    world.phase = Phase.ABORT
+    world.run(3.1, 4.0)
+    assert world.supervisor.reset(4.0, world.sensors) == ''
+    assert world.supervisor.latched is None and not world.supervisor.armed
+    world.run(4.1, 10.0)
+    assert world.supervisor.latched is None
+
+
+def test_an_operator_trigger_latches_and_the_first_cause_is_kept():
+    world = World()
+    world.run(0.0, 2.0)
+    latched = world.supervisor.trigger('commanded', 'operator abort', 2.0)
+    assert latched.cause == 'commanded'
+    world.sensors.leak = True
+    triggers = world.run(2.1, 3.0)
+    assert [t.cause for t in triggers] == [LEAK]
+    assert world.supervisor.latched == latched
+    assert world.supervisor.trigger('commanded', 'twice', 3.0) is None
+
+
+def test_emergency_command_is_full_lift_wings_to_argo():
+    command = SafetySupervisor(LIMITS).emergency_command()
+    assert command.ballast_volume == -500e-6 and command.wing_angle == pytest.approx(math.pi / 2)
+
+
+def test_resting_on_the_bottom_or_floating_is_not_a_stall():
+    for depth in (9.8, 0.3):
+        world = World()
+        world.supervisor.limits = dataclasses.replace(LIMITS, max_depth=9.9)
+        world.depth_of_time = lambda t, depth=depth: depth
+        world.phase = Phase.PARK                       # not a moving phase: not stuck either
+        world.run(0.0, 100.0)
+        assert world.supervisor.latched is None
+
+
+def test_a_frozen_imu_blocks_the_reset_until_it_changes_and_an_unknown_reading_never_freezes():
+    world = World()
+    world.run(0.0, 2.0)
+    world.imu_frozen = True
+    world.run(2.1, 4.0)
+    assert world.supervisor.latched.cause == FROZEN
+    world.phase = Phase.ABORT
+    assert 'imu frozen' in world.supervisor.reset(4.0, world.sensors)
+    world.imu_frozen = False
+    world.run(4.1, 5.0)
+    assert world.sensors.imu_frozen_for() == 0.0
+    assert world.supervisor.reset(5.0, world.sensors) == ''
+    sensors = Sensors()
+    for index in range(100):
+        sensors.on_imu(index * 0.1)
+    assert sensors.imu_frozen_for() == 0.0

@@ -1,0 +1,294 @@
+"""
+The link to one serial device: I/O thread, polls, request/reply matching, reconnects (no ROS).
+
+A :class:`DeviceLink` owns a :class:`~buoy_drivers.transport.SerialTransport` and the
+device's stream parser while it runs. Its thread, and only its thread, touches them:
+
+- it reads (at most ``transport.timeout`` per read) and feeds the parser; a valid message
+  goes to ``on_message(message, request, stamp_ns)``, where ``request`` is the
+  :class:`Request` it answers, or None for a message the device sent unasked;
+- a request names the replies that answer it (``answered_by``, a predicate on a decoded
+  message): a reply goes to the oldest pending request it answers, never to another one;
+  a request still unanswered ``reply_timeout`` seconds after it was sent counts as
+  ``no_reply`` (and, with ``resync_on_timeout``, the parser drops a half-received reply);
+- every ``poll_period`` seconds of ``poll_clock`` it calls ``poll()`` (request/response
+  devices); ``poll_clock`` is injectable (a simulation clock), while reply timeouts and
+  reconnects always run on the monotonic wall clock;
+- it runs the work that other threads hand it with :meth:`submit`;
+- on a transport failure it closes the port and reopens it every ``reconnect_period``
+  seconds, then calls ``on_connected()`` again (the device's set-up requests).
+
+Each message is stamped from its own arrival: the read time less the time the bytes after
+its frame took on the line (10 bits a byte at the transport's baud rate), split at
+``frame_delimiter`` (line protocols); stamps strictly increase. Health events go to a
+:class:`~buoy_drivers.diagnostics.DeviceStatus`.
+"""
+import collections
+from dataclasses import dataclass
+import queue
+import threading
+import time
+from typing import Callable
+
+from . import diagnostics
+from .transport import TransportError
+
+BITS_PER_BYTE = 10          # 8N1: start bit, 8 data bits, stop bit
+LOG_THROTTLE = 5.0          # s between two logs of the same failing handler
+
+
+@dataclass(frozen=True)
+class Request:
+    """A request sent to the device: what it was, what answers it, when it left (monotonic s)."""
+
+    kind: str
+    answered_by: Callable[[object], bool]
+    sent_at: float
+
+
+def reply_of(*types, where=None) -> Callable[[object], bool]:
+    """Return a predicate: a message of one of ``types`` for which ``where(message)`` holds."""
+    def answers(message) -> bool:
+        return isinstance(message, types) and (where is None or where(message))
+    return answers
+
+
+@dataclass
+class LinkCounters:
+    """What the link has done since it was created."""
+
+    requests: int = 0          # requests sent that await a reply
+    replies: int = 0           # messages matched to a pending request
+    no_reply: int = 0          # requests that timed out
+    unsolicited: int = 0       # messages that answer no pending request (streamed data)
+    reconnects: int = 0        # times the port was reopened after a failure
+
+
+def _ignore(*_args) -> None:
+    pass
+
+
+class DeviceLink:
+    """
+    One device behind one serial transport, run by one I/O thread (see the module docstring).
+
+    ``on_connected()``, ``poll()`` and ``on_message(message, request, stamp_ns)`` run in the
+    I/O thread; they may call :meth:`request`. ``stamp_clock()`` gives stamps in ns (the
+    node's clock), ``poll_clock()`` seconds; ``log`` is a logger with debug/info/warning/error.
+    """
+
+    def __init__(self, transport, parser, status: diagnostics.DeviceStatus, log, *,
+                 on_message, on_connected=_ignore, poll=_ignore, poll_period: float = None,
+                 reply_timeout: float = 0.1, reconnect_period: float = 0.2,
+                 resync_on_timeout: bool = False, frame_delimiter: bytes = None,
+                 poll_clock=time.monotonic, stamp_clock=time.time_ns):
+        if poll_period is not None and poll_period <= 0:
+            raise ValueError(f'poll_period must be positive, got {poll_period}')
+        if reply_timeout <= 0 or reconnect_period <= 0:
+            raise ValueError('reply_timeout and reconnect_period must be positive, '
+                             f'got {reply_timeout} and {reconnect_period}')
+        self.transport = transport
+        self.parser = parser
+        self.status = status
+        self.log = log
+        self.counters = LinkCounters()
+        self.poll_period = poll_period
+        self.reply_timeout = float(reply_timeout)
+        self.reconnect_period = float(reconnect_period)
+        self.resync_on_timeout = resync_on_timeout
+        self.frame_delimiter = frame_delimiter
+        self.poll_clock = poll_clock
+        self.stamp_clock = stamp_clock
+        self._on_message = on_message
+        self._on_connected = on_connected
+        self._poll = poll
+        self._pending = collections.deque()
+        self._outbox = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self._stopping = threading.Event()
+        self._thread = None
+        self._last_stamp = 0
+        self._next_poll = None
+        self._last_failure_log = -LOG_THROTTLE
+        self._lost = False          # the port failed at least once
+
+    # --- control (any thread) ----------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        """Whether the I/O thread runs."""
+        return self._thread is not None
+
+    def start(self, name: str = 'device-io') -> 'DeviceLink':
+        """Start the I/O thread (set-up requests first); returns self."""
+        if self._thread is None:
+            self._stop.clear()
+            self._stopping.clear()
+            self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+            self._thread.start()
+        return self
+
+    def stop(self, timeout: float = 2.0) -> None:
+        """Stop the I/O thread (the port stays as it is: the owner closes it)."""
+        self._stopping.set()
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=timeout)
+            self._thread = None
+
+    def stopping(self) -> None:
+        """
+        Expect the device to vanish: the process is stopping, that is no fault.
+
+        Only sets a flag, so a signal handler may call it.
+        """
+        self._stopping.set()
+
+    def submit(self, work) -> None:
+        """Run ``work()`` in the I/O thread (e.g. from a ROS callback); dropped on a failure."""
+        self._outbox.put(work)
+
+    # --- for the callbacks (I/O thread) ------------------------------------------------
+    def request(self, data: bytes, kind: str = None, answered_by=None) -> None:
+        """Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts."""
+        if (kind is None) != (answered_by is None):
+            raise ValueError('a request needs both kind and answered_by, or neither')
+        self.transport.write(data)
+        if kind is not None:
+            self._pending.append(Request(kind, answered_by, time.monotonic()))
+            self.counters.requests += 1
+
+    @property
+    def pending(self) -> tuple:
+        """Return the requests awaiting their reply, oldest first."""
+        return tuple(self._pending)
+
+    # --- the I/O thread ----------------------------------------------------------------
+    def _run(self) -> None:
+        need_setup = True
+        while not self._stop.is_set():
+            try:
+                if not self.transport.is_open:
+                    self.transport.open()
+                    self.status.connected(time.monotonic())
+                    if self._lost:
+                        self.counters.reconnects += 1
+                        self.log.info(f"reconnected to '{self.transport.port}'")
+                    need_setup = True
+                if need_setup:
+                    self._pending.clear()
+                    self.parser.reset()
+                    self._next_poll = None
+                    self._on_connected()
+                    need_setup = False
+                self._cycle()
+            except TransportError as error:
+                self._on_lost(error)
+            except Exception as error:    # a bug in a callback must not kill the I/O thread
+                now = time.monotonic()
+                if now - self._last_failure_log >= LOG_THROTTLE:
+                    self.log.error(f'device I/O error: {error!r}')
+                    self._last_failure_log = now
+                self.status.error('internal', now)
+                self._stop.wait(self.reconnect_period)
+
+    def _cycle(self) -> None:
+        """One turn: submitted work, a poll if due, expired requests, one read."""
+        self._run_submitted()
+        if self.poll_period is not None:
+            now = self.poll_clock()
+            if self._next_poll is None or now < self._next_poll - self.poll_period:
+                self._next_poll = now               # first poll, or the clock went back
+            if now >= self._next_poll:
+                self._expire(time.monotonic())
+                self._poll()
+                # On schedule: a poll late by less than a period leaves the next one where it
+                # was, so reads that block the loop cost no rate; a longer stall starts afresh.
+                self._next_poll += self.poll_period
+                if self._next_poll <= now:
+                    self._next_poll = now + self.poll_period
+        self._expire(time.monotonic())
+        data = self.transport.read()
+        if data:
+            self.feed(data, self.stamp_clock())
+
+    def _on_lost(self, error: TransportError) -> None:
+        self._lost = True
+        if self._stopping.is_set():
+            self.log.debug(f'{error} (while stopping)')
+        elif self.status.is_connected:
+            self.log.warning(f'{error}; retrying every {self.reconnect_period:g} s')
+            self.status.error(diagnostics.ERROR_IO, time.monotonic())
+        self.status.disconnected(time.monotonic(), str(error))
+        self.transport.close()
+        self._drop_submitted()
+        self._stop.wait(self.reconnect_period)
+
+    def feed(self, data: bytes, read_stamp: int) -> None:
+        """
+        Parse ``data`` read at ``read_stamp`` (ns); stamp and dispatch each message.
+
+        The I/O thread calls it for every read; a test may call it directly.
+        """
+        now = time.monotonic()
+        ns_per_byte = BITS_PER_BYTE * 1e9 / self.transport.baudrate
+        for end, chunk in self._chunks(data):
+            arrival = read_stamp - round((len(data) - end) * ns_per_byte)
+            for message in self._parse(chunk, now):
+                self._last_stamp = max(arrival, self._last_stamp + 1)
+                self.status.frame(now)
+                self._on_message(message, self._match(message), self._last_stamp)
+
+    def _chunks(self, data: bytes):
+        """(end offset, bytes) pieces of ``data``, each ending after a frame delimiter."""
+        if self.frame_delimiter is None:
+            yield len(data), data
+            return
+        start = 0
+        while start < len(data):
+            found = data.find(self.frame_delimiter, start)
+            end = len(data) if found < 0 else found + len(self.frame_delimiter)
+            yield end, data[start:end]
+            start = end
+
+    def _parse(self, chunk: bytes, now: float) -> list:
+        before = self.parser.stats.error_counts()
+        messages = self.parser.feed(chunk)
+        for kind, count in self.parser.stats.error_counts().items():   # errors_<kind>
+            self.status.error(kind, now, count - before[kind])
+        return messages
+
+    def _match(self, message):
+        """Return (and remove) the oldest pending request ``message`` answers, or None."""
+        for request in self._pending:
+            if request.answered_by(message):
+                self._pending.remove(request)
+                self.counters.replies += 1
+                return request
+        self.counters.unsolicited += 1
+        return None
+
+    def _expire(self, now: float) -> None:
+        expired = [r for r in self._pending if now - r.sent_at > self.reply_timeout]
+        if not expired:
+            return
+        for request in expired:
+            self._pending.remove(request)
+        self.counters.no_reply += len(expired)
+        self.status.error(diagnostics.ERROR_NO_REPLY, now, len(expired))
+        if self.resync_on_timeout:      # a half reply would corrupt the next one
+            self.parser.reset()
+
+    def _run_submitted(self) -> None:
+        while True:
+            try:
+                work = self._outbox.get_nowait()
+            except queue.Empty:
+                return
+            work()
+
+    def _drop_submitted(self) -> None:
+        while True:
+            try:
+                self._outbox.get_nowait()
+            except queue.Empty:
+                return

@@ -1,0 +1,1 @@
+"""The one node runtime of the buoy: main loop, parameters, /diagnostics (see the README)."""

@@ -1,0 +1,106 @@
+"""
+wing_driver against the Dynamixel emulator on a real pty: commands, refusals, overload.
+
+One smoke test runs the executable over DDS; the others run the driver node in the test
+process and hand it commands by calling its subscription callback.
+"""
+import math
+
+from buoy_drivers.diagnostics import ERROR, OK, WARN
+from buoy_drivers.wing_driver import WingDriver
+from buoy_msgs.msg import WingCommand, WingState
+import pytest
+
+LIMITS = {'min_angle': math.radians(-90.0), 'max_angle': math.radians(90.0)}
+
+
+@pytest.fixture
+def servo(bridge):
+    from buoy_sim.emulators.dynamixel_emulator import DynamixelEmulator
+    emulator = DynamixelEmulator()
+    return bridge(emulator, 'wing'), emulator
+
+
+def command(angle, max_rate=0.0):
+    return WingCommand(angle=angle, max_rate=max_rate)
+
+
+def overload_recovers(device, status, state, send, spin, wait_level):
+    """Check an overload: ERROR, torque off; the next command reboots and moves."""
+    device.inject('overload', duration=0.0)
+    assert 'overload' in wait_level(status, ERROR).message
+    assert spin(lambda: state.last.hardware_error & WingState.HW_ERROR_OVERLOAD
+                and not state.last.torque_enabled)
+    device.inject('clear')
+    send(command(math.radians(-30.0), max_rate=3.0))
+    assert spin(lambda: state.last.hardware_error == 0 and state.last.torque_enabled, timeout=3.0)
+    assert spin(lambda: abs(state.last.angle - math.radians(-30.0)) < 0.01, timeout=3.0)
+    wait_level(status, OK, timeout=4.0)
+
+
+@pytest.mark.slow
+def test_smoke_over_dds_command_state_diagnostics_and_overload(
+        servo, driver, listen, diagnostics, started, spin, wait_level, ros_node):
+    device, _ = servo
+    process = driver('wing_driver', port=device.link_path, rate_hz=20.0, timeout=0.5,
+                     warn_hold=0.8, **LIMITS)
+    state = listen(WingState, 'wing/state')
+    watch = diagnostics('wing_driver')
+    started(process, state)
+    commands = ros_node.create_publisher(WingCommand, 'wing/command', 10)
+    assert spin(lambda: commands.get_subscription_count() > 0)
+    target = math.radians(20.0)
+    commands.publish(command(target, max_rate=3.0))
+    assert spin(lambda: not state.last.moving and abs(state.last.angle - target) < 0.01,
+                timeout=4.0), 'the command went over DDS and the wing moved (rad)'
+    assert state.last.header.frame_id == 'wing_link'
+    wait_level(watch, OK)
+    overload_recovers(device, watch, state, commands.publish, spin, wait_level)
+    assert process.poll() is None
+
+
+@pytest.fixture
+def wing_setup(servo, local_driver, listen):
+    device, emulator = servo
+    state = listen(WingState, 'wing/state')
+    node, status = local_driver(WingDriver, state, port=device.link_path, rate_hz=50.0,
+                                timeout=0.5, warn_hold=0.3, **LIMITS)
+    return node, device, emulator, state, status
+
+
+def test_command_moves_the_wing_at_the_requested_rate(wing_setup, spin, wait_level):
+    node, _, emulator, state, status = wing_setup
+    assert spin(lambda: state.last and state.last.torque_enabled), 'activation enables the torque'
+    target = math.radians(45.0)
+    node.on_command(command(target, max_rate=2.0))
+    assert spin(lambda: state.last.moving, timeout=3.0)
+    assert state.last.target == pytest.approx(target, abs=0.002)
+    assert emulator.servo.rate == pytest.approx(2.0, rel=0.02), \
+        'Profile Velocity comes from max_rate'
+    assert spin(lambda: not state.last.moving and abs(state.last.angle - target) < 0.01,
+                timeout=3.0)
+    assert max(m.velocity for m in state.messages) == pytest.approx(2.0, rel=0.1)
+    assert state.last.hardware_error == 0
+    assert state.last.header.frame_id == 'wing_link'
+    wait_level(status, OK)
+
+
+def test_out_of_range_command_is_refused_not_clipped(wing_setup, spin, wait_level, capfd):
+    node, _, emulator, state, status = wing_setup
+    assert spin(lambda: len(state) > 0)
+    goal_before = emulator.servo.goal
+    node.on_command(command(math.radians(100.0)))
+    refusal = wait_level(status, WARN)
+    assert 'refused' in refusal.message and '100.0 deg' in refusal.message
+    assert status.value('errors_refused_command') == '1'
+    polled = len(state) + 3              # three servo reports after the refusal
+    assert spin(lambda: len(state) >= polled)
+    assert emulator.servo.goal == goal_before, 'the servo never saw the command'
+    assert state.last.target == pytest.approx(goal_before, abs=0.002)
+    assert 'wing command refused: angle 100.0 deg outside the limits' in capfd.readouterr().err
+
+
+def test_overload_is_an_error_and_the_next_command_recovers(wing_setup, spin, wait_level):
+    node, device, _, state, status = wing_setup
+    assert spin(lambda: len(state) > 0)
+    overload_recovers(device, status, state, node.on_command, spin, wait_level)

@@ -1,0 +1,41 @@
+"""
+Every shipped fault scenario, flown on one sim graph by the runner of `./buoy scenarios`.
+
+The scenario files (src/buoy_bringup/scenarios) are the one place the closed-loop fault
+cases are defined: leak, depth sensor unplugged, IMU frozen, servo overload, pump stall, a
+driver process killed, the mission node SIGKILLed, over-depth. The runner starts the `sim`
+graph (plant, the real drivers over ptys, safety, mission, recorder) on simulation time at
+SPEED, strikes each fault mid-mission, and passes a scenario only if the abort latched with
+the expected cause in time, the buoy surfaced in time and the bag holds the abort.
+"""
+import json
+import sys
+
+import pytest
+
+SPEED = 2.0
+WAIT = 3000.0    # wall s for the whole run on a loaded 2-core machine
+CAUSES = {'leak', 'stale', 'frozen', 'actuator_fault', 'heartbeat_lost', 'over_depth'}
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(WAIT + 120)
+def test_every_scenario_ends_latched_at_the_surface_with_its_cause_in_the_bag(
+        processes, wait_until, tmp_path):
+    out = tmp_path / 'run'
+    runner = processes.start([sys.executable, '-m', 'buoy_bringup.scenario_runner',
+                              '--speed', str(SPEED), '--out', str(out)], name='scenarios')
+    assert wait_until(lambda: runner.poll() is not None, timeout=WAIT), \
+        processes.output(runner)[-6000:]
+    output = processes.output(runner)
+    assert runner.returncode == 0, output[-6000:]
+    report = json.loads((out / 'results.json').read_text())
+    scenarios = report['scenarios']
+    assert len(scenarios) >= 8 and all(s['passed'] for s in scenarios), output[-6000:]
+    assert {s['expected_cause'] for s in scenarios} == CAUSES
+    kills = {s['fault'] for s in scenarios if s['fault'].startswith('SIGKILL')}
+    assert kills == {'SIGKILL mission', 'SIGKILL ballast_driver'}
+    for scenario in scenarios:
+        assert scenario['seen_cause'] == scenario['expected_cause']
+        assert scenario['expected_cause'] in scenario['bag_causes']
+    assert report['graph_status'] == 0 and report['error'] is None
