@@ -11,6 +11,11 @@ machines (CI runners, a desk running a build), so every deadline of ``wait_until
 ``Processes.stop`` and ``Processes.exit_status`` stretches by DEADLINE_SCALE
 (``BUOY_TEST_DEADLINE_SCALE``, default 4): a condition that holds early ends the wait
 early, so only a failing test pays for it.
+
+A service's request and reply travel on two DDS topics, discovered apart: a server that has
+not yet discovered a new client's reply reader drops its reply (ros2/ros2#1253; rare, more
+likely on a loaded machine). ``call_service`` sends a request again when its reply is late;
+``change_state`` asks the node's state before it repeats a lifecycle transition.
 """
 import contextlib
 import fcntl
@@ -26,6 +31,7 @@ import pytest
 
 _domain_lock = None
 DEADLINE_SCALE = float(os.environ.get('BUOY_TEST_DEADLINE_SCALE', '4'))
+RESEND_AFTER = 2.0      # wall s: a service reply not back by then is taken as lost
 
 
 def _claim_domain_id() -> int:
@@ -202,6 +208,88 @@ def wait_until():
     Call it as ``wait_until(condition, timeout=10, spin=node)``.
     """
     return _wait_until
+
+
+def _call_service(node, client, request, timeout=10.0):
+    """
+    Call ``client`` with ``request``, spinning ``node``; return the response (None: none came).
+
+    A reply not back RESEND_AFTER s after its request is taken as lost and the request is sent
+    again, until ``timeout`` s (x DEADLINE_SCALE) have passed: only for requests that may
+    run twice (queries, settings). ``timeout`` also bounds the wait for the service.
+    """
+    deadline = time.monotonic() + timeout * DEADLINE_SCALE
+    if not _wait_until(client.service_is_ready, timeout=timeout, spin=node):
+        return None
+    while time.monotonic() < deadline:
+        future = client.call_async(request)
+        resend_at = min(deadline, time.monotonic() + RESEND_AFTER)
+        while not future.done() and time.monotonic() < resend_at:
+            node.executor.spin_once(timeout_sec=0.02)
+        if future.done():
+            return future.result()
+        client.remove_pending_request(future)
+    return None
+
+
+@pytest.fixture(scope='session')
+def call_service():
+    """
+    Give ``call_service``: a service call that survives a lost reply (see the module's doc).
+
+    Call it as ``call_service(node, client, request, timeout=10)``.
+    """
+    return _call_service
+
+
+def _change_state(node, name, transition_id, timeout=10.0):
+    """
+    Ask lifecycle node ``name`` for transition ``transition_id``; return whether it succeeded.
+
+    A transition must not run twice, so before a request is sent again the node's state says
+    whether the first one took place (reached the transition's goal) or is still under way.
+    """
+    from lifecycle_msgs.msg import State, Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
+    goal = {Transition.TRANSITION_CONFIGURE: State.PRIMARY_STATE_INACTIVE,
+            Transition.TRANSITION_ACTIVATE: State.PRIMARY_STATE_ACTIVE,
+            Transition.TRANSITION_DEACTIVATE: State.PRIMARY_STATE_INACTIVE,
+            Transition.TRANSITION_CLEANUP: State.PRIMARY_STATE_UNCONFIGURED}[transition_id]
+    change = node.create_client(ChangeState, f'{name}/change_state')
+    get_state = node.create_client(GetState, f'{name}/get_state')
+    deadline = time.monotonic() + timeout * DEADLINE_SCALE
+    try:
+        assert _wait_until(change.service_is_ready, timeout=timeout, spin=node), \
+            f'{name}/change_state not available'
+        request = ChangeState.Request(transition=Transition(id=transition_id))
+        future = change.call_async(request)
+        while time.monotonic() < deadline:
+            resend_at = min(deadline, time.monotonic() + RESEND_AFTER)
+            while not future.done() and time.monotonic() < resend_at:
+                node.executor.spin_once(timeout_sec=0.02)
+            if future.done():
+                return future.result().success
+            reply = _call_service(node, get_state, GetState.Request(), timeout=timeout)
+            assert reply is not None, f'{name}/get_state did not answer'
+            if reply.current_state.id == goal:
+                return True
+            if reply.current_state.id < State.TRANSITION_STATE_CONFIGURING:   # not under way
+                change.remove_pending_request(future)
+                future = change.call_async(request)
+        raise AssertionError(f'{name}/change_state did not answer')
+    finally:
+        node.destroy_client(change)
+        node.destroy_client(get_state)
+
+
+@pytest.fixture(scope='session')
+def change_state():
+    """
+    Give ``change_state``: a lifecycle transition that survives a lost reply.
+
+    Call it as ``change_state(node, node_name, transition_id, timeout=10)``.
+    """
+    return _change_state
 
 
 @pytest.fixture(scope='session')

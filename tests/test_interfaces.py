@@ -38,7 +38,8 @@ main(make_node, 'interface_peer')   # the project's one node runtime: a clean st
 """
 
 
-def test_custom_message_and_service_cross_processes(processes, ros_node, wait_until):
+def test_custom_message_and_service_cross_processes(
+        processes, ros_node, wait_until, call_service):
     peer = processes.start([sys.executable, '-c', PEER], name='peer')
     received = []
     ros_node.create_subscription(WingState, 'wing/state', received.append, 10)
@@ -54,10 +55,9 @@ def test_custom_message_and_service_cross_processes(processes, ros_node, wait_un
     assert state.header.frame_id == 'wing_link' and state.header.stamp.sec > 0
 
     client = ros_node.create_client(StartMission, 'mission/start')
-    assert client.wait_for_service(timeout_sec=20)
-    future = client.call_async(StartMission.Request(mission_yaml='name: tank_test'))
-    assert wait_until(future.done, timeout=10, spin=ros_node)
-    response = future.result()
+    response = call_service(ros_node, client, StartMission.Request(mission_yaml='name: tank_test'),
+                            timeout=20)
+    assert response is not None, 'mission/start did not answer'
     assert response.success and response.mission_name == 'tank_test'
     assert response.message == 'accepted 15 bytes'
     assert processes.stop(peer) == 0, processes.output(peer)

@@ -156,17 +156,15 @@ def test_the_plant_reports_its_real_time_factor_on_diagnostics(dive):
     assert float(values['real_time_factor']) > 0.0, values
 
 
-def test_reset_puts_the_plant_back_at_rest_and_its_time_goes_on(dive, module_ros_node, wait_until):
+def test_reset_puts_the_plant_back_at_rest_and_its_time_goes_on(
+        dive, module_ros_node, wait_until, call_service):
     """The last test of the dive: std_srvs/Trigger ``reset`` to the initial depth, at rest."""
     node = module_ros_node
     reset = node.create_client(Trigger, 'reset')
-    assert reset.wait_for_service(timeout_sec=10)
     before = dive.states[-1]
     assert before.z > 0.3
-    future = reset.call_async(Trigger.Request())
-    assert (
-        wait_until(future.done, timeout=10, spin=node) and future.result().success
-    ), future.result()
+    reply = call_service(node, reset, Trigger.Request())
+    assert reply is not None and reply.success, reply
     count = len(dive.states)
     assert wait_until(lambda: any(s.z < 0.2 for s in dive.states[count:]), timeout=10, spin=node)
     after = next(s for s in dive.states[count:] if s.z < 0.2)

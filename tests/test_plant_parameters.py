@@ -47,21 +47,20 @@ def test_a_bad_value_in_a_params_file_stops_the_plant_naming_the_key(
 
 
 def test_params_file_values_are_the_nodes_parameters_and_read_only(
-        tmp_path, processes, python, ros_node, wait_until):
+        tmp_path, processes, python, ros_node, wait_until, call_service):
     user_file = 'plant:\n  ros__parameters:\n    speed: 2.0\n    wing:\n      chord: 0.12\n'
     plant = start_plant(processes, python, tmp_path, user_file)
     get = ros_node.create_client(GetParameters, '/plant/get_parameters')
-    assert get.wait_for_service(timeout_sec=60), processes.output(plant)
-    future = get.call_async(GetParameters.Request(names=['wing.chord', 'speed', 'vehicle.mass']))
-    assert wait_until(future.done, timeout=10, spin=ros_node)
-    values = [value.double_value for value in future.result().values]
+    reply = call_service(ros_node, get, GetParameters.Request(
+        names=['wing.chord', 'speed', 'vehicle.mass']), timeout=60)
+    assert reply is not None, processes.output(plant)
+    values = [value.double_value for value in reply.values]
     assert values == [0.12, 2.0, 14.7]
     set_ = ros_node.create_client(SetParameters, '/plant/set_parameters')
-    assert set_.wait_for_service(timeout_sec=10)
     change = Parameter(name='speed', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
                                                           double_value=5.0))
-    future = set_.call_async(SetParameters.Request(parameters=[change]))
-    assert wait_until(future.done, timeout=10, spin=ros_node)
-    result = future.result().results[0]
+    reply = call_service(ros_node, set_, SetParameters.Request(parameters=[change]))
+    assert reply is not None, '/plant/set_parameters did not answer'
+    result = reply.results[0]
     assert not result.successful and 'read-only' in result.reason
     assert processes.stop(plant) == 0, processes.output(plant)

@@ -17,7 +17,8 @@ DEVICES = ('depth', 'imu', 'hull', 'wing', 'ballast')
 
 @pytest.mark.slow
 def test_emulator_host_serves_a_driver_takes_faults_and_removes_its_ptys(
-    tmp_path, processes, python, driver, listen, diagnostics, started, spin, wait_level, ros_node
+    tmp_path, processes, python, driver, listen, diagnostics, started, spin, wait_level, ros_node,
+    call_service
 ):
     device_dir = tmp_path / 'devices'
     host = processes.start(
@@ -60,12 +61,11 @@ def test_emulator_host_serves_a_driver_takes_faults_and_removes_its_ptys(
     assert all(-0.05 < m.depth < 2.05 for m in depth.messages)
 
     client = ros_node.create_client(InjectFault, 'inject_fault')
-    assert spin(client.service_is_ready, timeout=20.0)
 
     def inject(**fields):
-        future = client.call_async(InjectFault.Request(**fields))
-        assert spin(future.done)
-        return future.result()
+        reply = call_service(ros_node, client, InjectFault.Request(**fields), timeout=20.0)
+        assert reply is not None, 'inject_fault did not answer'
+        return reply
 
     reply = inject(device='depth', fault='silence', duration=1.5)
     assert reply.success, reply.message

@@ -7,7 +7,7 @@ Bad parameters: at start-up (the process exits) and at configure (in the test pr
 from buoy_drivers.wing_driver import WingDriver
 from buoy_msgs.msg import Depth
 from lifecycle_msgs.msg import State, Transition
-from lifecycle_msgs.srv import ChangeState, GetState
+from lifecycle_msgs.srv import GetState
 import pytest
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -18,15 +18,6 @@ import serial
 def keller_emulator():
     from buoy_sim.emulators.keller_emulator import KellerEmulator
     return KellerEmulator()
-
-
-def call(node, spin, client, request, timeout=10.0):
-    assert spin(
-        lambda: client.service_is_ready(), timeout=20.0
-    ), f'{client.srv_name} not available'
-    future = client.call_async(request)
-    assert spin(lambda: future.done(), timeout=timeout), f'{client.srv_name} did not answer'
-    return future.result()
 
 
 def port_is_free(path) -> bool:
@@ -40,21 +31,21 @@ def port_is_free(path) -> bool:
 
 @pytest.mark.slow
 def test_manual_lifecycle_configure_activate_deactivate_cleanup(
-        tmp_path, keller_emulator, bridge, driver, listen, diagnostics, ros_node, spin, processes):
+        tmp_path, keller_emulator, bridge, driver, listen, diagnostics, ros_node, spin, processes,
+        call_service, change_state):
     link = str(tmp_path / 'depth')
     process = driver('depth_driver', port=link, autostart=False, rate_hz=20.0)
-    change = ros_node.create_client(ChangeState, 'depth_driver/change_state')
     get_state = ros_node.create_client(GetState, 'depth_driver/get_state')
     depth = listen(Depth, 'depth')
     watch = diagnostics('depth_driver')
 
     def transition(transition_id):
-        return call(
-            ros_node, spin, change, ChangeState.Request(transition=Transition(id=transition_id))
-        ).success
+        return change_state(ros_node, 'depth_driver', transition_id)
 
     def state():
-        return call(ros_node, spin, get_state, GetState.Request()).current_state.id
+        reply = call_service(ros_node, get_state, GetState.Request())
+        assert reply is not None, 'depth_driver/get_state did not answer'
+        return reply.current_state.id
 
     def reports_later(count):
         """Wait for ``count`` more /diagnostics reports of the driver (1 Hz, its own clock)."""
@@ -96,7 +87,8 @@ def test_manual_lifecycle_configure_activate_deactivate_cleanup(
 
 @pytest.mark.slow
 def test_autostart_waits_for_a_missing_device(
-    tmp_path, keller_emulator, bridge, driver, listen, spin, started, ros_node, processes
+    tmp_path, keller_emulator, bridge, driver, listen, spin, started, ros_node, processes,
+    call_service
 ):
     process = driver('depth_driver', port=str(tmp_path / 'depth'), reconnect_period=0.1)
     depth = listen(Depth, 'depth')
@@ -105,8 +97,10 @@ def test_autostart_waits_for_a_missing_device(
         timeout=20.0,
     ), processes.output(process)
     get_state = ros_node.create_client(GetState, 'depth_driver/get_state')
-    assert call(ros_node, spin, get_state, GetState.Request()).current_state.id == \
-        State.PRIMARY_STATE_UNCONFIGURED, 'no device: the driver waits unconfigured'
+    reply = call_service(ros_node, get_state, GetState.Request())
+    assert reply is not None, 'depth_driver/get_state did not answer'
+    assert reply.current_state.id == State.PRIMARY_STATE_UNCONFIGURED, \
+        'no device: the driver waits unconfigured'
     assert process.poll() is None and len(depth) == 0
     bridge(keller_emulator, 'depth')
     started(process, depth, timeout=5.0)

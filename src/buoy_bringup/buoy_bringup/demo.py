@@ -33,7 +33,7 @@ from buoy_control.plan import make_plan, Physics
 from buoy_control.sensors import VELOCITY_WINDOW
 from buoy_log.reader import BagReader
 from buoy_log.summary import format_summary, summarize
-from buoy_msgs.msg import MissionState
+from buoy_msgs.msg import MissionEvent, MissionState
 from buoy_msgs.srv import StartMission
 from diagnostic_msgs.msg import DiagnosticArray
 import rclpy
@@ -47,6 +47,7 @@ PROGRESS_PERIOD = 2.0          # wall s between progress lines
 START_TIMEOUT = 60.0           # wall s for the graph to come up and accept the mission
 OVERTIME_FACTOR = 2.0          # the demo gives up at this multiple of the plan's duration
 RECORD_MARGIN = 3.0            # simulation s recorded after the mission ends
+RECORDER_DRAIN_TIMEOUT = 60.0  # wall s the demo waits for the recorder to catch up at the end
 SURFACE_DEPTH = 0.3            # m: after an abort the demo waits for the buoy to come up to here
 EMERGENCY_ASCENT_LIMIT = 300.0  # simulation s the demo waits for an aborted buoy to surface
 FINAL_PHASES = (MissionState.PHASE_COMPLETE, MissionState.PHASE_ABORT)
@@ -63,11 +64,16 @@ class DemoNode:
         self.start_client = self.node.create_client(StartMission, 'mission/start')
         self.state = None
         self.recorded = {}
+        self.events_seen = 0
         self.node.create_subscription(MissionState, 'mission/state', self._on_state, 10)
+        self.node.create_subscription(MissionEvent, 'mission/events', self._on_event, 50)
         self.node.create_subscription(DiagnosticArray, 'recorder/counts', self._on_counts, 10)
 
     def _on_state(self, message):
         self.state = message
+
+    def _on_event(self, _message):
+        self.events_seen += 1
 
     def _on_counts(self, message):
         self.recorded = {
@@ -141,6 +147,18 @@ class DemoNode:
             print(f'[demo] t={self.sim_time() - started:7.1f} s  depth {self.state.depth:.2f} m',
                   flush=True)
         self.spin_until(graph, self.sim_time() + RECORD_MARGIN)
+        self.drain_recorder(graph)
+
+    def drain_recorder(self, graph):
+        """Wait until the bag holds every mission event this node saw (a loaded recorder lags)."""
+        deadline = time.monotonic() + RECORDER_DRAIN_TIMEOUT
+        while self.recorded.get('/mission/events', 0) < self.events_seen:
+            if time.monotonic() > deadline:
+                print(f"[demo] the recorder wrote {self.recorded.get('/mission/events', 0)} of "
+                      f'the {self.events_seen} mission events within {RECORDER_DRAIN_TIMEOUT:g} '
+                      's: stopping it anyway', flush=True)
+                return
+            self.spin_once(graph)
 
     def spin_until(self, graph, sim_time, condition=lambda: False):
         """Spin until ``condition()`` holds or the simulation clock reaches ``sim_time`` (s)."""

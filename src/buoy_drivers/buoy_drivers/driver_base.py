@@ -241,6 +241,7 @@ class SerialDriverNode(LifecycleNode):
             on_message=self._on_link_message, on_connected=self.on_connected, poll=self.poll,
             poll_period=1.0 / rate if self.polled else None, reply_timeout=self.reply_timeout,
             reconnect_period=value('reconnect_period').value, resync_on_timeout=self.polled,
+            half_duplex=self.polled,      # the polled devices sit on half-duplex buses
             frame_delimiter=self.frame_delimiter, poll_clock=self._poll_clock,
             stamp_clock=lambda: self.get_clock().now().nanoseconds)
         self._interfaces = self.create_interfaces()

@@ -11,6 +11,9 @@ device's stream parser while it runs. Its thread, and only its thread, touches t
   message): a reply goes to the oldest pending request it answers, never to another one;
   a request still unanswered ``reply_timeout`` seconds after it was sent counts as
   ``no_reply`` (and, with ``resync_on_timeout``, the parser drops a half-received reply);
+- with ``half_duplex`` (a bus such as RS-485, where the device's reply and the next request
+  would collide) one request is in flight at a time: the next one waits in a queue until the
+  reply comes or times out, and a poll falls due only when nothing is in flight or queued;
 - every ``poll_period`` seconds of ``poll_clock`` it calls ``poll()`` (request/response
   devices); ``poll_clock`` is injectable (a simulation clock), while reply timeouts and
   reconnects always run on the monotonic wall clock;
@@ -80,7 +83,8 @@ class DeviceLink:
     def __init__(self, transport, parser, status: diagnostics.DeviceStatus, log, *,
                  on_message, on_connected=_ignore, poll=_ignore, poll_period: float = None,
                  reply_timeout: float = 0.1, reconnect_period: float = 0.2,
-                 resync_on_timeout: bool = False, frame_delimiter: bytes = None,
+                 resync_on_timeout: bool = False, half_duplex: bool = False,
+                 frame_delimiter: bytes = None,
                  poll_clock=time.monotonic, stamp_clock=time.time_ns):
         if poll_period is not None and poll_period <= 0:
             raise ValueError(f'poll_period must be positive, got {poll_period}')
@@ -96,6 +100,7 @@ class DeviceLink:
         self.reply_timeout = float(reply_timeout)
         self.reconnect_period = float(reconnect_period)
         self.resync_on_timeout = resync_on_timeout
+        self.half_duplex = half_duplex
         self.frame_delimiter = frame_delimiter
         self.poll_clock = poll_clock
         self.stamp_clock = stamp_clock
@@ -103,6 +108,7 @@ class DeviceLink:
         self._on_connected = on_connected
         self._poll = poll
         self._pending = collections.deque()
+        self._queued = collections.deque()      # half duplex: (data, kind, answered_by) to send
         self._outbox = queue.SimpleQueue()
         self._stop = threading.Event()
         self._stopping = threading.Event()
@@ -152,15 +158,31 @@ class DeviceLink:
         """Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts."""
         if (kind is None) != (answered_by is None):
             raise ValueError('a request needs both kind and answered_by, or neither')
-        self.transport.write(data)
-        if kind is not None:
-            self._pending.append(Request(kind, answered_by, time.monotonic()))
-            self.counters.requests += 1
+        if self.half_duplex and (self._pending or self._queued):
+            self._queued.append((data, kind, answered_by))
+        else:
+            self._send(data, kind, answered_by)
 
     @property
     def pending(self) -> tuple:
         """Return the requests awaiting their reply, oldest first."""
         return tuple(self._pending)
+
+    @property
+    def busy(self) -> bool:
+        """Whether a half-duplex link has a request in flight or queued (a poll waits)."""
+        return self.half_duplex and bool(self._pending or self._queued)
+
+    def _send(self, data: bytes, kind, answered_by) -> None:
+        self.transport.write(data)
+        if kind is not None:
+            self._pending.append(Request(kind, answered_by, time.monotonic()))
+            self.counters.requests += 1
+
+    def _send_queued(self) -> None:
+        """Half duplex: send queued requests while none is in flight."""
+        while self._queued and not self._pending:
+            self._send(*self._queued.popleft())
 
     # --- the I/O thread ----------------------------------------------------------------
     def _run(self) -> None:
@@ -176,6 +198,7 @@ class DeviceLink:
                     need_setup = True
                 if need_setup:
                     self._pending.clear()
+                    self._queued.clear()
                     self.parser.reset()
                     self._next_poll = None
                     self._on_connected()
@@ -192,14 +215,14 @@ class DeviceLink:
                 self._stop.wait(self.reconnect_period)
 
     def _cycle(self) -> None:
-        """One turn: submitted work, a poll if due, expired requests, one read."""
+        """One turn: submitted work, expired requests, a poll if due, one read, queued requests."""
         self._run_submitted()
         if self.poll_period is not None:
             now = self.poll_clock()
             if self._next_poll is None or now < self._next_poll - self.poll_period:
                 self._next_poll = now               # first poll, or the clock went back
-            if now >= self._next_poll:
-                self._expire(time.monotonic())
+            self._expire(time.monotonic())
+            if now >= self._next_poll and not self.busy:
                 self._poll()
                 # On schedule: a poll late by less than a period leaves the next one where it
                 # was, so reads that block the loop cost no rate; a longer stall starts afresh.
@@ -210,6 +233,7 @@ class DeviceLink:
         data = self.transport.read()
         if data:
             self.feed(data, self.stamp_clock())
+        self._send_queued()
 
     def _on_lost(self, error: TransportError) -> None:
         self._lost = True

@@ -4,10 +4,9 @@ import os
 from buoy_drivers.protocols import hull
 from buoy_msgs.msg import HullStatus
 from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 import pytest
+from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.parameter import Parameter
-from rclpy.parameter_client import AsyncParameterClient
 
 pytestmark = pytest.mark.slow
 
@@ -26,21 +25,17 @@ def board(tmp_path):
     os.close(master)
 
 
-def call(node, wait_until, future, what):
-    assert wait_until(future.done, timeout=20, spin=node), f'{what}: no answer'
-    return future.result()
-
-
 def test_live_parameters_apply_and_the_others_are_refused_with_the_reason(
-        board, processes, python, ros_node, wait_until):
+        board, processes, python, ros_node, wait_until, call_service, change_state):
     master, port = board
     driver = processes.start([python, '-c', DRIVER, '--ros-args', '-p', f'port:={port}',
                               '-p', 'rate_hz:=5.0'], name='hull_driver')
     statuses = []
     ros_node.create_subscription(HullStatus, 'hull/status', statuses.append, 10)
-    client = AsyncParameterClient(ros_node, 'hull_driver')
-    assert wait_until(lambda: client.services_are_ready(), timeout=30, spin=ros_node), \
-        processes.output(driver)
+    setter = ros_node.create_client(SetParameters, 'hull_driver/set_parameters')
+    getter = ros_node.create_client(GetParameters, 'hull_driver/get_parameters')
+    assert wait_until(lambda: setter.service_is_ready() and getter.service_is_ready(),
+                      timeout=30, spin=ros_node), processes.output(driver)
 
     def frames_of(frame_id):
         os.write(master, READING)        # the board streams while the test waits
@@ -49,8 +44,11 @@ def test_live_parameters_apply_and_the_others_are_refused_with_the_reason(
         processes.output(driver)
 
     def set_parameters(**values):
-        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
-        return call(ros_node, wait_until, future, 'set_parameters').results[0]
+        request = SetParameters.Request(
+            parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+        reply = call_service(ros_node, setter, request, timeout=20)
+        assert reply is not None, 'set_parameters: no answer'
+        return reply.results[0]
 
     applied = set_parameters(frame_id='hull_frame')
     assert applied.successful, applied.reason
@@ -64,16 +62,13 @@ def test_live_parameters_apply_and_the_others_are_refused_with_the_reason(
     assert not read_only.successful and 'read-only' in read_only.reason
     out_of_range = set_parameters(rate_hz=1000.0)
     assert not out_of_range.successful
-    values = call(ros_node, wait_until, client.get_parameters(['baudrate', 'autostart']), 'get')
+    values = call_service(ros_node, getter, GetParameters.Request(names=['baudrate', 'autostart']))
+    assert values is not None, 'get_parameters: no answer'
     assert [v.integer_value for v in values.values[:1]] == [115200]
     assert values.values[1].bool_value is True, 'nothing refused was stored'
 
-    change = ros_node.create_client(ChangeState, 'hull_driver/change_state')
     for transition in (Transition.TRANSITION_DEACTIVATE, Transition.TRANSITION_CLEANUP):
-        assert wait_until(change.service_is_ready, timeout=20, spin=ros_node)
-        result = call(ros_node, wait_until, change.call_async(
-            ChangeState.Request(transition=Transition(id=transition))), 'change_state')
-        assert result.success
+        assert change_state(ros_node, 'hull_driver', transition, timeout=20)
     unconfigured = set_parameters(baudrate=9600)
     assert unconfigured.successful, 'unconfigured, every change is kept for the next configure'
     assert driver.poll() is None

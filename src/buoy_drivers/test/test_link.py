@@ -132,6 +132,26 @@ def test_a_late_poll_keeps_the_schedule_and_a_stall_restarts_it(make_link, wait_
     assert wait_until(lambda: device.polls == 5, timeout=5)
 
 
+def test_half_duplex_sends_one_request_at_a_time_and_a_poll_waits_for_it(make_link, wait_until):
+    clock = [100.0]
+    link, device = make_link(parser=ballast.BallastParser(), reply_timeout=2.0, half_duplex=True,
+                             poll_period=0.5, poll_clock=lambda: clock[0])
+    assert wait_until(lambda: device.polls == 1, timeout=5)
+
+    def send():
+        link.request(b'', 'limits', reply_of(ballast.Limits))    # loop:// never answers it
+        link.request(ballast.encode(ballast.RateAck(5.0)), 'rate', reply_of(ballast.RateAck))
+        return link.transport.counters.bytes_written, [r.kind for r in link.pending]
+    assert run_in_link(link, send, wait_until) == (0, ['limits']), 'the second request waits'
+    clock[0] = 100.5            # a poll falls due while a request is in flight: it waits too
+    run_in_link(link, lambda: None, wait_until)
+    assert device.polls == 1 and link.busy
+    assert wait_until(lambda: device.kinds() == [('RateAck', 'rate')], timeout=5), \
+        'the second request leaves once the first timed out'
+    assert link.counters.no_reply == 1
+    assert wait_until(lambda: device.polls == 2, timeout=5), 'then the poll'
+
+
 def test_each_frame_of_one_read_is_stamped_from_its_own_arrival(make_link):
     link, device = make_link(start=False, parser=vn100.Vn100Parser(vn100.ROLE_HOST),
                              frame_delimiter=b'\n')
