@@ -33,7 +33,7 @@ from buoy_log.decode import DecodeError, Decoders
 from buoy_log.interfaces import MessageDefinition
 from buoy_log.reader import BagError, BagReader
 from buoy_log.writer import BagWriter
-from buoy_msgs.msg import MissionEvent
+from buoy_msgs.msg import MissionEvent, MissionState
 from buoy_msgs.srv import AbortMission, StartMission
 from buoy_runtime import node as runtime
 import rclpy
@@ -72,6 +72,7 @@ class Recording:
     topics: dict                  # name -> (type, first time s, last time s)
     start: float                  # s, first message
     lateness: float               # s, how late the recorded mission node heard the depth
+    stall: float                  # s, how long it went quiet beyond its report period
 
     def topic(self, relative):
         """Return the absolute name of a topic of the recorded graph."""
@@ -130,9 +131,10 @@ def read_recording(path) -> Recording:
         raise replay.ReplayError(f'{path}: {mission_topic} holds no mission start: nothing '
                                  'to replay')
     topics = {name: (infos[name].type, *spans[name]) for name in spans}
+    report_times = [t for t, _ in reports if t > 0]     # 0: reported before the first /clock
     return Recording(pathlib.Path(path), reader.directory, namespace, transitions, plans,
                      topics, min(first for _, first, _ in topics.values()),
-                     replay.lateness(samples, reports))
+                     replay.lateness(samples, reports), replay.stall(report_times))
 
 
 def header_stamp(data):
@@ -223,8 +225,11 @@ class ReplayNode(Node):
         self.commands = list(commands)
         self.fresh = [spec.full_name for spec in graph.nodes]
         self.replayed = []
+        self.reports = []            # s, stamps of the fresh mission node's mission/state
         self.pending = None
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        self.create_subscription(MissionState, recording.topic('mission/state'),
+                                 self.on_state, qos)
         for relative, stream in (('mission/events', replay.MISSION),
                                  ('safety/events', replay.SAFETY)):
             self.create_subscription(
@@ -247,6 +252,10 @@ class ReplayNode(Node):
     def now(self):
         """Return the bag time (s) the player's /clock says."""
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_state(self, state):
+        if state.header.stamp.sec or state.header.stamp.nanosec:
+            self.reports.append(state.header.stamp.sec + state.header.stamp.nanosec * 1e-9)
 
     def on_event(self, stream, event):
         transition = replay.transition_of(stream, event)
@@ -402,11 +411,12 @@ class Replay:
             return _fail('the fresh nodes do not answer parameter requests')
         period = 1.0 / min(control_rate, check_rate)
         tolerance = args.tolerance or replay.default_tolerance(
-            period, args.rate / args.clock, recording.lateness)
+            period, args.rate / args.clock, recording.lateness + recording.stall)
         print(f'replay: time tolerance {tolerance:.3f} s' + ('' if args.tolerance else (
             f': 2 control periods of {period:g} s, a /clock step of {args.rate / args.clock:g} '
             f's, and the recorded mission node heard the depth up to '
-            f'{recording.lateness:.3f} s late')), flush=True)
+            f'{recording.lateness:.3f} s late and went quiet up to {recording.stall:.3f} s; '
+            'plus any time the fresh mission node goes quiet')), flush=True)
         end = sampled_copy(recording.bag, inputs, self.played)
         print(f"replay: playing {', '.join(inputs)} with /clock at {args.rate:g}x "
               f'({end - recording.start:.0f} s of bag time)', flush=True)
@@ -431,6 +441,11 @@ class Replay:
             node.spin()
             if len(node.replayed) != count:
                 count, quiet_since = len(node.replayed), time.monotonic()
+        fresh_stall = replay.stall(sorted(node.reports))
+        if fresh_stall > 0 and not args.tolerance:
+            tolerance += fresh_stall
+            print(f'replay: the fresh mission node went quiet up to {fresh_stall:.3f} s: time '
+                  f'tolerance {tolerance:.3f} s', flush=True)
         return _report(recording, node, tolerance, end, wall_time)
 
 

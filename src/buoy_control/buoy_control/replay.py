@@ -149,6 +149,21 @@ def lateness(samples, reports):
     return max(0.0, max(ages, default=0.0) - period)
 
 
+def stall(stamps):
+    """
+    Return how long (s) a node that reports periodically went quiet beyond its period, at worst.
+
+    ``stamps``: the times of its reports (``mission/state``: at ``state_rate`` and at every
+    transition), in order. The longest interval less the median one: a node starved of the
+    CPU that long took no step meanwhile, so a transition it made then came that much late.
+    0 for fewer than two reports.
+    """
+    intervals = sorted(b - a for a, b in zip(stamps, stamps[1:]))
+    if not intervals:
+        return 0.0
+    return max(0.0, intervals[-1] - intervals[len(intervals) // 2])
+
+
 def default_tolerance(control_period, clock_step, recorded_lateness=0.0):
     """
     Return the largest time difference (s) between a recorded and a replayed transition.
@@ -159,7 +174,8 @@ def default_tolerance(control_period, clock_step, recorded_lateness=0.0):
     other (one period more). The fresh nodes' clock advances in steps of ``clock_step`` (s of
     bag time between two /clock messages), which stamps their inputs up to that much early.
     The fresh nodes hear each reading at its sample time; the recorded ones heard it up to
-    ``recorded_lateness`` (s, see :func:`lateness`) later on their loaded machine.
+    ``recorded_lateness`` (s, see :func:`lateness` and :func:`stall`) later on their loaded
+    machine.
     """
     return 2.0 * control_period + clock_step + recorded_lateness
 

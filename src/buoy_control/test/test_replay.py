@@ -3,8 +3,8 @@ import dataclasses
 
 from buoy_control.phases import Phase
 from buoy_control.replay import (compare, default_tolerance, kind_name, KIND_NAMES, lateness,
-                                 MISSION, operator_commands, ReplayError, SAFETY, Transition,
-                                 transition_of)
+                                 MISSION, operator_commands, ReplayError, SAFETY, stall,
+                                 Transition, transition_of)
 from buoy_msgs.msg import MissionEvent
 import pytest
 
@@ -174,3 +174,13 @@ def test_lateness_is_the_oldest_reading_a_node_held_beyond_the_sampling_period()
     recurring = late + [(20.0, samples[3][1])]        # that depth again, long after
     assert lateness(samples, recurring) == pytest.approx(0.35)
     assert lateness([], []) == 0.0
+
+
+def test_a_stall_is_the_longest_gap_between_reports_beyond_their_period():
+    steady = [0.5 * i for i in range(20)]
+    assert stall(steady) == 0.0
+    with_transitions = sorted(steady + [3.1, 6.2])     # extra reports at two transitions
+    assert stall(with_transitions) == pytest.approx(0.0, abs=1e-9)
+    starved = [t for t in steady if not 4.0 < t < 6.0]     # quiet from 4.0 s to 6.0 s
+    assert stall(starved) == pytest.approx(1.5)
+    assert stall([1.0]) == stall([]) == 0.0
