@@ -72,28 +72,41 @@ def test_the_shebang_names_this_environments_python(package, executable):
     assert os.path.realpath(environment_of(interpreter)) == os.path.realpath(sys.prefix), shebang
 
 
-@pytest.mark.parametrize('package, executable', sorted(COMMAND_LINE_TOOLS))
-def test_buoy_run_starts_a_command_line_tool(package, executable, processes):
-    tool = processes.start(
-        [str(REPO / 'buoy'), 'run', package, executable, '--help'], name=executable
-    )
-    assert processes.exit_status(tool, 60) == 0, processes.output(tool)
-    assert 'usage:' in processes.output(tool)
+def test_buoy_run_starts_every_command_line_tool(processes):
+    """Each tool answers ``--help`` with its usage (all at once: each start takes a second)."""
+    tools = {executable: processes.start([str(REPO / 'buoy'), 'run', package, executable,
+                                          '--help'], name=executable)
+             for package, executable in sorted(COMMAND_LINE_TOOLS)}
+    failed = {name: processes.output(tool) for name, tool in tools.items()
+              if processes.exit_status(tool, 60) != 0 or 'usage:' not in processes.output(tool)}
+    assert not failed, failed
 
 
-@pytest.mark.parametrize(
-    'package, executable', [s for s in SCRIPTS if s not in COMMAND_LINE_TOOLS]
-)
-def test_buoy_run_starts_a_node(package, executable, processes, ros_node, wait_until, tmp_path):
-    probe = f'probe_{executable}'
-    node = processes.start(
-        [str(REPO / 'buoy'), 'run', package, executable, '--ros-args', '-r', f'__node:={probe}'],
-        name=executable,
-        cwd=tmp_path,
-    )
-    assert wait_until(lambda: probe in ros_node.get_node_names() or node.poll() is not None,
-                      timeout=30, spin=ros_node) and node.poll() is None, processes.output(node)
-    assert processes.stop(node) == 0, processes.output(node)
+def test_buoy_run_starts_every_node(processes, ros_node, wait_until, tmp_path):
+    """
+    Each node joins the graph under a remapped name, then stops cleanly on SIGINT.
+
+    All at once: a node takes seconds to start and to be discovered.
+    """
+    nodes = {}
+    for package, executable in (s for s in SCRIPTS if s not in COMMAND_LINE_TOOLS):
+        workdir = tmp_path / executable
+        workdir.mkdir()
+        nodes[f'probe_{executable}'] = processes.start(
+            [str(REPO / 'buoy'), 'run', package, executable, '--ros-args', '-r',
+             f'__node:=probe_{executable}'], name=executable, cwd=workdir)
+
+    def settled():
+        names = ros_node.get_node_names()
+        return all(probe in names or node.poll() is not None for probe, node in nodes.items())
+    wait_until(settled, timeout=60, spin=ros_node)
+    names = ros_node.get_node_names()
+    missing = {probe: processes.output(node) for probe, node in nodes.items()
+               if probe not in names or node.poll() is not None}
+    assert not missing, missing
+    unclean = {probe: processes.output(node) for probe, node in nodes.items()
+               if processes.stop(node) != 0}
+    assert not unclean, unclean
 
 
 def test_buoy_run_names_a_missing_executable(processes):
