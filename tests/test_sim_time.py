@@ -8,6 +8,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 
 SPEED = 4.0
 STEP = 0.01                  # s, the plant's dt at its default step_rate of 100 Hz
@@ -116,3 +117,42 @@ def test_recorder_on_sim_time_stamps_the_bag_on_the_clock_and_play_clock_replays
     assert len(played) > 10 and played == sorted(played)
     assert all(log_times[0] - 1e-6 <= t <= log_times[-1] + 0.5 for t in played)
     assert not math.isclose(played[0], played[-1])
+
+
+def test_the_recorder_on_sim_time_keeps_what_came_before_the_first_clock(
+        tmp_path, processes, python, ros_node, wait_until):
+    """Held, then logged at the clock's time: nothing lost, and no bag starting at 1970."""
+    bag = tmp_path / 'bag'
+    recorder = processes.start(
+        [python, '-m', 'buoy_bringup.executables', 'buoy_log', 'recorder', '--ros-args',
+         '-p', 'use_sim_time:=true', '-p', f'output:={bag}', '-p', 'discovery_period:=0.1',
+         '-p', 'counts_period:=0.2', '-p', 'topics:=[/early, /plant/state]'], name='recorder')
+    counts = {}
+
+    def on_counts(array):
+        for status in array.status:
+            counts[status.name] = {kv.key: int(kv.value) for kv in status.values}
+    ros_node.create_subscription(DiagnosticArray, 'recorder/counts', on_counts, 10)
+    early = ros_node.create_publisher(String, 'early', 10)
+
+    def received_early():
+        if not counts.get('/early', {}).get('received'):
+            early.publish(String(data='before the clock'))   # until the recorder subscribed
+            return False
+        return True
+    assert wait_until(received_early, timeout=30, spin=ros_node), processes.output(recorder)
+    assert counts['/early']['written'] == 0, 'held: no /clock yet'
+    plant = start_plant(processes, python, tmp_path / 'devices')
+    assert wait_until(lambda: counts.get('/plant/state', {}).get('written', 0) > 20,
+                      timeout=60, spin=ros_node), processes.output(plant)[-2000:]
+    assert counts['/early']['written'] == counts['/early']['received']
+    assert processes.stop(recorder) == 0, processes.output(recorder)
+    assert processes.stop(plant) == 0, processes.output(plant)
+
+    with AnyReader([bag]) as reader:
+        records = [(connection.topic, timestamp) for connection, timestamp, _ in reader.messages()]
+    held = [log_time for topic, log_time in records if topic == '/early']
+    states = [log_time for topic, log_time in records if topic == '/plant/state']
+    assert len(held) == counts['/early']['received']
+    assert 0 < min(held) and max(held) <= min(states) + CLOCK_PERIOD_NS, (held, states[:3])
+    assert max(held) < 1e6 * 1e9, 'simulation time, not the wall clock'

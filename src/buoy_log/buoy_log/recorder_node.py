@@ -4,10 +4,13 @@ recorder: record topics (all, or a list / regular expression) as raw CDR in a ro
 Thin node over buoy_log.writer: periodic discovery subscribes (raw=True) to every matching
 topic once it has a publisher, with the QoS the publishers offered; received messages go to
 the bag with the node clock's receive time (simulation time under use_sim_time, as rosbag2
-records) and the publisher's source time. A callback also takes the messages already queued
-behind its own (up to ``queue_depth``), so a burst costs one executor wake-up, not one per
-message. Counts are published on ~/counts (diagnostic_msgs/DiagnosticArray) and printed at
-the end.
+records) and the publisher's source time. On simulation time, what arrives before the first
+/clock is held and logged at the clock time of the first message after it (rosbag2 drops it;
+a log here loses nothing), so no bag starts at the 1970 epoch; with no /clock at all, past
+HOLD_LIMIT messages they are logged at time 0 (and a warning says why). A callback also takes
+the messages already queued behind its own (up to ``queue_depth``), so a burst costs one
+executor wake-up, not one per message. Counts are published on ~/counts
+(diagnostic_msgs/DiagnosticArray) and printed at the end.
 """
 import time
 
@@ -25,6 +28,7 @@ from .recording import format_counts, subscription_qos, TopicCounts, TopicSelect
 from .writer import BagExistsError, BagWriter, WriterOptions
 
 
+HOLD_LIMIT = 10_000   # messages held for the first /clock before they are logged at time 0
 PARAMETERS = (   # all read-only: they are read once, at start-up
     text('output', '', 'bag directory to create; empty: rosbag2_YYYY_MM_DD-HH_MM_SS in the '
          'working directory. An existing directory is never overwritten.', read_only=True),
@@ -69,6 +73,7 @@ class RecorderNode(Node):
         self.store = DefinitionStore()
         self.writer = BagWriter(output, options)
         self.counts = {}
+        self.before_clock = []        # (topic, data, publish time, counts) held until a /clock
         self.recorded = {}
         self.skipped = set()
         self.counts_publisher = self.create_publisher(DiagnosticArray, '~/counts', 10)
@@ -115,7 +120,18 @@ class RecorderNode(Node):
 
         def write(data, info):
             counts.received += 1
-            writer.write(name, data, clock.now().nanoseconds, info['source_timestamp'])
+            now = clock.now().nanoseconds
+            if now == 0:              # simulation time, and no /clock yet
+                self.before_clock.append((name, data, info['source_timestamp'], counts))
+                if len(self.before_clock) >= HOLD_LIMIT:
+                    self.get_logger().warning(
+                        f'use_sim_time, and no /clock after {HOLD_LIMIT} messages: logging '
+                        'them at time 0', once=True)
+                    self.write_held(0)
+                return
+            if self.before_clock:
+                self.write_held(now)
+            writer.write(name, data, now, info['source_timestamp'])
             counts.written += 1
 
         def on_message(data, info):
@@ -136,6 +152,13 @@ class RecorderNode(Node):
                                 durability=durability)), raw=True)
         self.get_logger().info(f'recording {name} [{type_name}] ({reliability}, {durability})')
 
+    def write_held(self, log_time):
+        """Write the messages held for the first /clock, in arrival order, at ``log_time``."""
+        for name, data, publish_time, counts in self.before_clock:
+            self.writer.write(name, data, log_time, publish_time)
+            counts.written += 1
+        self.before_clock.clear()
+
     def publish_counts(self):
         """Publish the received and written counts of every topic on ~/counts."""
         report = DiagnosticArray(status=[
@@ -147,6 +170,7 @@ class RecorderNode(Node):
 
     def destroy_node(self):
         """Write everything, print the counts, then destroy the node."""
+        self.write_held(self.get_clock().now().nanoseconds)     # 0 if no /clock ever came
         self.writer.close()
         print(f'bag {self.writer.directory}:\n{format_counts(self.counts)}', flush=True)
         return super().destroy_node()
