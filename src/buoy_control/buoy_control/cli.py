@@ -61,7 +61,10 @@ def call(service_type, name, request):
         future = client.call_async(request)
         rclpy.spin_until_future_complete(node, future, timeout_sec=SERVICE_TIMEOUT)
         if not future.done() or future.result() is None:
-            return False, f'no answer from {name} within {SERVICE_TIMEOUT:g} s'
+            # A server that has not yet discovered this new client drops its reply
+            # (ros2/ros2#1253): the request may have been served all the same.
+            return False, (f'no answer from {name} within {SERVICE_TIMEOUT:g} s: it may have '
+                           'been served (see mission/state and safety/status before repeating)')
         return future.result().success, future.result().message
     finally:
         node.destroy_node()
