@@ -45,10 +45,14 @@ nodes:
     package: buoy_control
     executable: safety
     respawn: true               # a respawned supervisor restores the latch from mission/state
+    parameters:
+      - $(find-pkg-share buoy_control)/config/control.yaml
   - name: mission
     package: buoy_control
     executable: mission
     respawn: true
+    parameters:
+      - $(find-pkg-share buoy_control)/config/control.yaml
   - name: recorder
     package: buoy_log
     executable: recorder
