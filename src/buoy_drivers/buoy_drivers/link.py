@@ -158,7 +158,7 @@ class DeviceLink:
         """Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts."""
         if (kind is None) != (answered_by is None):
             raise ValueError('a request needs both kind and answered_by, or neither')
-        if self.half_duplex and (self._pending or self._queued):
+        if self.busy:
             self._queued.append((data, kind, answered_by))
         else:
             self._send(data, kind, answered_by)
