@@ -11,6 +11,12 @@ time of its executor thread and of the whole process.
 Reference, same run, same child: the same messages (rosgraph_msgs/Clock, same QoS) on a
 plain subscription whose callback only counts them: the executor's own cost per message.
 A ratio near 1 says the price is the Python executor's wake-up, not the TimeSource.
+
+Second figure: the whole process's CPU per /clock message when the same node spins on
+rclpy's C++ ``rclpy.experimental.EventsExecutor`` instead, beside the SingleThreadedExecutor
+trial: what that executor would save every node of the graph. The stack does not use it:
+on the rclpy 7.1.6 wheels it crashed the recorder (``SystemError`` in ``spin_once``) and ran
+a timer's callback again after the callback had destroyed the timer.
 """
 import json
 import subprocess
@@ -35,9 +41,11 @@ def child(kind: str) -> None:
     from rclpy.clock import JumpThreshold
     from rclpy.duration import Duration
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.parameter import Parameter
     rclpy.init()
-    overrides = [Parameter('use_sim_time', value=True)] if kind == 'clock' else []
+    on_clock = kind in ('clock', 'events')
+    overrides = [Parameter('use_sim_time', value=True)] if on_clock else []
     node = rclpy.create_node(f'clock_cost_{kind}', parameter_overrides=overrides,
                              start_parameter_services=False)
     seen = {'count': 0, 'first': None}
@@ -46,13 +54,13 @@ def child(kind: str) -> None:
         if seen['first'] is None:
             seen['first'] = (time.thread_time(), time.process_time(), time.monotonic())
         seen['count'] += 1
-    if kind == 'clock':
+    if on_clock:
         threshold = JumpThreshold(min_forward=Duration(nanoseconds=1), min_backward=None,
                                   on_clock_change=False)
         handle = node.get_clock().create_jump_callback(threshold, post_callback=on_message)
     else:
         node.create_subscription(Clock, PLAIN_TOPIC, on_message, QOS)
-    executor = SingleThreadedExecutor()
+    executor = EventsExecutor() if kind == 'events' else SingleThreadedExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + MATCH_TIMEOUT + 2 * WINDOW
     quiet_since = time.monotonic()
@@ -69,15 +77,16 @@ def child(kind: str) -> None:
     print(json.dumps({'count': seen['count'],
                       'executor_cpu': time.thread_time() - thread,
                       'process_cpu': time.process_time() - process, 'wall': wall}), flush=True)
-    if kind == 'clock':
+    if on_clock:
         handle.unregister()
+    executor.shutdown()
     node.destroy_node()
     rclpy.try_shutdown()
 
 
 def trial(node, kind: str) -> dict:
     """Publish WINDOW s of messages at RATE to a fresh ``kind`` child; return its counts."""
-    topic = '/clock' if kind == 'clock' else PLAIN_TOPIC
+    topic = PLAIN_TOPIC if kind == 'plain' else '/clock'
     publisher = node.create_publisher(Clock, topic, QOS)
     process = subprocess.Popen([sys.executable, __file__, kind], stdout=subprocess.PIPE,
                                text=True)
@@ -114,7 +123,7 @@ def main() -> int:
     rclpy.init()
     node = rclpy.create_node('bench_clock_cost', start_parameter_services=False)
     try:
-        clock, plain = trial(node, 'clock'), trial(node, 'plain')
+        clock, plain, events = (trial(node, kind) for kind in ('clock', 'plain', 'events'))
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
@@ -130,6 +139,11 @@ def main() -> int:
            '(executor thread)', per_message_ms(clock, 'executor_cpu'), 'ms',
            'plain subscription, same messages', per_message_ms(plain, 'executor_cpu'), LOWER,
            note=note)
+    report('clock_cost', 'CPU of one /clock message, same node on rclpy.experimental.'
+           'EventsExecutor (whole process)', per_message_ms(events, 'process_cpu'), 'ms',
+           'SingleThreadedExecutor, same messages (whole process)',
+           per_message_ms(clock, 'process_cpu'), LOWER,
+           note=f'{events["count"]} taken; not used by the stack (see the docstring)')
     return 0
 
 
