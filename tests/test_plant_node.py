@@ -5,7 +5,9 @@ Truth and sensors agree.
 
 One dive (module fixture ``dive``): the plant and four drivers start, the test commands a
 30 degree wing and heavy ballast, and waits until the measured depth has grown by 0.25 m.
-Each test then checks one thing the dive recorded.
+Each test then checks one thing the dive recorded. The dive runs as the ``sim`` graph does: the
+plant DIVE_SPEED times faster than real time, the drivers on its /clock (``use_sim_time``), so
+that every stamp compared is simulation time.
 """
 
 import math
@@ -22,6 +24,7 @@ DRIVERS = ('depth_driver', 'imu_driver', 'wing_driver', 'ballast_driver')
 DEVICE_LINKS = ('depth', 'imu', 'wing', 'ballast')
 PORT_BELOW_CENTRE = 0.175    # m, sensors.pressure_port_z of config/plant.yaml
 WING_COMMAND = math.radians(30.0)
+DIVE_SPEED = 3.0             # the plant's speed factor during the dive
 
 
 def start_node(processes, python, package, executable, **parameters):
@@ -32,10 +35,10 @@ def start_node(processes, python, package, executable, **parameters):
     return processes.start(args, name=executable)
 
 
-def start_plant(processes, python, wait_until, devices):
-    """Start the plant node; wait until its device links exist."""
+def start_plant(processes, python, wait_until, devices, speed=1.0):
+    """Start the plant node at ``speed``; wait until its device links exist."""
     plant = start_node(processes, python, 'buoy_sim', 'plant', device_dir=str(devices),
-                       publish_rate=20.0)
+                       publish_rate=20.0, speed=speed)
     assert wait_until(lambda: all((devices / name).exists() for name in DEVICE_LINKS)
                       or plant.poll() is not None, timeout=20), processes.output(plant)
     assert plant.poll() is None, processes.output(plant)
@@ -88,11 +91,10 @@ def dive(tmp_path_factory, module_processes, module_ros_node, python, wait_until
     """
     processes, node = module_processes, module_ros_node
     devices = tmp_path_factory.mktemp('plant') / 'devices'
-    plant = start_plant(processes, python, wait_until, devices)
+    plant = start_plant(processes, python, wait_until, devices, speed=DIVE_SPEED)
     for driver in DRIVERS:
-        start_node(
-            processes, python, 'buoy_drivers', driver, port=str(devices / driver.split('_')[0])
-        )
+        start_node(processes, python, 'buoy_drivers', driver,
+                   port=str(devices / driver.split('_')[0]), use_sim_time='true')
     record = Dive(node)
     wing = node.create_publisher(WingCommand, 'wing/command', 10)
     ballast = node.create_publisher(BallastCommand, 'ballast/command', 10)
