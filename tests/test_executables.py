@@ -82,6 +82,7 @@ def test_buoy_run_starts_every_command_line_tool(processes):
     assert not failed, failed
 
 
+@pytest.mark.slow
 def test_buoy_run_starts_every_node(processes, ros_node, wait_until, tmp_path):
     """
     Each node joins the graph under a remapped name, then stops cleanly on SIGINT.

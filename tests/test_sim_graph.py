@@ -11,8 +11,10 @@ import sys
 
 from buoy_msgs.msg import BallastCommand, WingCommand, WingState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import pytest
 from rosbags.highlevel import AnyReader
 
+pytestmark = pytest.mark.slow
 DRIVERS = ('depth_driver', 'imu_driver', 'hull_driver', 'wing_driver', 'ballast_driver')
 DRIVER_TOPICS = (
     '/pressure',

@@ -5,11 +5,13 @@ import time
 
 from buoy_msgs.msg import PlantState
 from diagnostic_msgs.msg import DiagnosticArray
+import pytest
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
+pytestmark = pytest.mark.slow
 SPEED = 4.0
 STEP = 0.01                  # s, the plant's dt at its default step_rate of 100 Hz
 CLOCK_PERIOD = 0.02          # s of simulation time: ceil(SPEED * 100 Hz / clock_rate 200 Hz)
