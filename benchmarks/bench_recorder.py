@@ -30,10 +30,11 @@ from report import HIGHER, LOWER, report
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
+# Counts give each timed run about a second: shorter runs let the machine's noise decide.
 CASES = {'small': ('std_msgs/msg/String', serialize_message(String(data='x' * 20)), 50_000),
          'large': ('sensor_msgs/msg/Image',
                    serialize_message(Image(height=128, width=128, encoding='mono32',
-                                           step=512, data=bytes(range(256)) * 256)), 3_000)}
+                                           step=512, data=bytes(range(256)) * 256)), 12_000)}
 WRITER_REPEATS = 3   # each writer is timed this often; the best run counts (shared machine)
 
 
