@@ -88,12 +88,14 @@ class BallastDriver(driver_base.SerialDriverNode):
     def on_connected(self) -> None:
         """Set the streaming rate and ask for the tank limits."""
         rate = self.get_parameter('rate_hz').value
-        self._request(ballast.SetRate(rate), 'rate', ballast.RateAck)
-        self._request(ballast.QueryLimits(), 'limits', ballast.Limits)
+        resends = driver_base.SETUP_RESENDS
+        self._request(ballast.SetRate(rate), 'rate', ballast.RateAck, resends)
+        self._request(ballast.QueryLimits(), 'limits', ballast.Limits, resends)
 
-    def _request(self, command, kind: str, ack_type) -> None:
+    def _request(self, command, kind: str, ack_type, resends: int = 0) -> None:
         """Send ``command``; its acknowledgement or an error reply answers it."""
-        self.request(ballast.encode(command), kind, reply_of(ack_type, ascii_line.DeviceError))
+        self.request(ballast.encode(command), kind, reply_of(ack_type, ascii_line.DeviceError),
+                     resends)
 
     def _set_target(self, target: float) -> None:
         if self.flags & LATCHED_FLAGS and self.recover_on_command:

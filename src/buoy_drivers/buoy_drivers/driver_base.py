@@ -38,6 +38,7 @@ from .link import DeviceLink
 from .transport import SerialTransport, TransportError
 
 READ_TIMEOUT = 0.01                  # s, longest a read blocks the I/O thread
+SETUP_RESENDS = 2                    # an unanswered set-up request is sent again this often
 BASE_LIVE_PARAMETERS = ('frame_id', 'timeout', 'warn_hold', 'hardware_id')
 
 
@@ -136,9 +137,9 @@ class SerialDriverNode(LifecycleNode):
         """Whether the node is active (commands are accepted)."""
         return self._active
 
-    def request(self, data: bytes, kind: str = None, answered_by=None) -> None:
+    def request(self, data: bytes, kind: str = None, answered_by=None, resends: int = 0) -> None:
         """Write to the device (I/O thread only); see :meth:`DeviceLink.request`."""
-        self.link.request(data, kind, answered_by)
+        self.link.request(data, kind, answered_by, resends)
 
     def submit(self, work) -> None:
         """Run ``work()`` in the I/O thread (from a ROS callback); dropped while disconnected."""

@@ -64,7 +64,8 @@ class HullDriver(driver_base.SerialDriverNode):
     def on_connected(self) -> None:
         """Set the board's streaming rate."""
         self.request(hull.encode(hull.SetRate(self.get_parameter('rate_hz').value)), 'rate',
-                     reply_of(hull.RateAck, ascii_line.DeviceError))
+                     reply_of(hull.RateAck, ascii_line.DeviceError),
+                     resends=driver_base.SETUP_RESENDS)
 
     def on_message(self, message, request, stamp) -> None:
         """Publish a reading on the four topics; a wet leak contact is a fault."""

@@ -71,7 +71,8 @@ class ImuDriver(driver_base.SerialDriverNode):
         def answers(reply) -> bool:
             return isinstance(reply, vn100.ErrorReply) or (
                 isinstance(reply, vn100.RegisterReply) and reply.register == register)
-        self.request(vn100.encode(vn100.WriteRegister(register, (str(value),))), kind, answers)
+        self.request(vn100.encode(vn100.WriteRegister(register, (str(value),))), kind, answers,
+                     resends=driver_base.SETUP_RESENDS)
 
     def on_message(self, message, request, stamp) -> None:
         """Publish a YMR measurement; count and log an error reply."""

@@ -11,6 +11,9 @@ device's stream parser while it runs. Its thread, and only its thread, touches t
   message): a reply goes to the oldest pending request it answers, never to another one;
   a request still unanswered ``reply_timeout`` seconds after it was sent counts as
   ``no_reply`` (and, with ``resync_on_timeout``, the parser drops a half-received reply);
+  a request made with ``resends`` is then sent again, up to that many times, and a warning
+  names it when its last try goes unanswered (set-up requests: a device still starting, or
+  a reply lost on the line, must not leave the device unconfigured);
 - with ``half_duplex`` (a bus such as RS-485, where the device's reply and the next request
   would collide) one request is in flight at a time: the next one waits in a queue until the
   reply comes or times out, and a poll falls due only when nothing is in flight or queued;
@@ -47,6 +50,9 @@ class Request:
     kind: str
     answered_by: Callable[[object], bool]
     sent_at: float
+    data: bytes = b''
+    resends: int = 0           # times it is still sent again when unanswered
+    tries: int = 1             # times it has been sent
 
 
 def reply_of(*types, where=None) -> Callable[[object], bool]:
@@ -108,7 +114,7 @@ class DeviceLink:
         self._on_connected = on_connected
         self._poll = poll
         self._pending = collections.deque()
-        self._queued = collections.deque()      # half duplex: (data, kind, answered_by) to send
+        self._queued = collections.deque()      # half duplex: request() arguments to send
         self._outbox = queue.SimpleQueue()
         self._stop = threading.Event()
         self._stopping = threading.Event()
@@ -154,14 +160,22 @@ class DeviceLink:
         self._outbox.put(work)
 
     # --- for the callbacks (I/O thread) ------------------------------------------------
-    def request(self, data: bytes, kind: str = None, answered_by=None) -> None:
-        """Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts."""
+    def request(self, data: bytes, kind: str = None, answered_by=None, resends: int = 0,
+                tries: int = 1) -> None:
+        """
+        Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts.
+
+        An unanswered request is sent again up to ``resends`` times (``tries``: sent so far).
+        """
         if (kind is None) != (answered_by is None):
             raise ValueError('a request needs both kind and answered_by, or neither')
+        if resends < 0 or (resends and kind is None):
+            raise ValueError(f'resends must be 0, or positive for a request that awaits a '
+                             f'reply, got {resends}')
         if self.busy:
-            self._queued.append((data, kind, answered_by))
+            self._queued.append((data, kind, answered_by, resends, tries))
         else:
-            self._send(data, kind, answered_by)
+            self._send(data, kind, answered_by, resends, tries)
 
     @property
     def pending(self) -> tuple:
@@ -173,10 +187,11 @@ class DeviceLink:
         """Whether a half-duplex link has a request in flight or queued (a poll waits)."""
         return self.half_duplex and bool(self._pending or self._queued)
 
-    def _send(self, data: bytes, kind, answered_by) -> None:
+    def _send(self, data: bytes, kind, answered_by, resends, tries) -> None:
         self.transport.write(data)
         if kind is not None:
-            self._pending.append(Request(kind, answered_by, time.monotonic()))
+            self._pending.append(Request(kind, answered_by, time.monotonic(), data, resends,
+                                         tries))
             self.counters.requests += 1
 
     def _send_queued(self) -> None:
@@ -301,6 +316,13 @@ class DeviceLink:
         self.status.error(diagnostics.ERROR_NO_REPLY, now, len(expired))
         if self.resync_on_timeout:      # a half reply would corrupt the next one
             self.parser.reset()
+        for request in expired:
+            if request.resends:
+                self.request(request.data, request.kind, request.answered_by,
+                             request.resends - 1, request.tries + 1)
+            elif request.tries > 1:
+                self.log.warning(f'no reply to the {request.kind} request after '
+                                 f'{request.tries} tries')
 
     def _run_submitted(self) -> None:
         while True:

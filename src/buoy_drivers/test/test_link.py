@@ -256,3 +256,38 @@ def test_a_failing_callback_is_logged_and_the_thread_goes_on(make_link, wait_unt
     run_in_link(link, lambda: link.request(hull.encode(READING)), wait_until)
     assert wait_until(lambda: device.messages, timeout=5), 'the I/O thread still runs'
     assert link.status.report(0.0).value('errors_internal') == '1'
+
+
+def test_an_unanswered_set_up_request_is_sent_again_then_named(make_link, wait_until, caplog):
+    link, _ = make_link(parser=ballast.BallastParser(), reply_timeout=0.05)
+    run_in_link(link, lambda: link.request(b'', 'limits', reply_of(ballast.Limits), resends=2),
+                wait_until)                 # loop:// never answers it
+    assert wait_until(lambda: link.counters.no_reply == 3, timeout=5)
+    assert wait_until(lambda: any('no reply to the limits request after 3 tries'
+                                  in r.getMessage() for r in caplog.records), timeout=5)
+    assert link.counters.requests == 3 and link.pending == ()
+    with pytest.raises(ValueError, match='resends'):
+        link.request(b'', resends=1)
+
+
+def test_a_request_answered_on_its_second_try_is_done(make_link, pty, wait_until):
+    os.set_blocking(pty.master, False)
+    link, device = make_link(port=pty.link_path, reply_timeout=0.3)
+    set_rate = hull.encode(hull.SetRate(2.0))
+    assert wait_until(lambda: device.connections == 1, timeout=5)
+    run_in_link(link, lambda: link.request(set_rate, 'rate', reply_of(hull.RateAck), resends=2),
+                wait_until)
+    received = bytearray()
+
+    def read_master():
+        try:
+            received.extend(os.read(pty.master, 1024))
+        except BlockingIOError:
+            pass
+        return received.count(set_rate) == 2
+    assert wait_until(read_master, timeout=5), 'the first try timed out and went again'
+    pty.write(hull.encode(hull.RateAck(2.0)))
+    assert wait_until(lambda: device.messages, timeout=5)
+    assert device.kinds() == [('RateAck', 'rate')]
+    assert (link.counters.requests, link.counters.replies, link.counters.no_reply) == (2, 1, 1)
+    assert link.pending == (), 'answered: no third try'
