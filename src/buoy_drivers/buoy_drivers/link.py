@@ -114,7 +114,7 @@ class DeviceLink:
         self._on_connected = on_connected
         self._poll = poll
         self._pending = collections.deque()
-        self._queued = collections.deque()      # half duplex: request() arguments to send
+        self._queued = collections.deque()      # half duplex: _submit() arguments to send
         self._outbox = queue.SimpleQueue()
         self._stop = threading.Event()
         self._stopping = threading.Event()
@@ -160,18 +160,21 @@ class DeviceLink:
         self._outbox.put(work)
 
     # --- for the callbacks (I/O thread) ------------------------------------------------
-    def request(self, data: bytes, kind: str = None, answered_by=None, resends: int = 0,
-                tries: int = 1) -> None:
+    def request(self, data: bytes, kind: str = None, answered_by=None, resends: int = 0) -> None:
         """
         Write ``data``; with ``kind``, await a reply ``answered_by(message)`` accepts.
 
-        An unanswered request is sent again up to ``resends`` times (``tries``: sent so far).
+        An unanswered request is sent again, up to ``resends`` times.
         """
         if (kind is None) != (answered_by is None):
             raise ValueError('a request needs both kind and answered_by, or neither')
         if resends < 0 or (resends and kind is None):
             raise ValueError(f'resends must be 0, or positive for a request that awaits a '
                              f'reply, got {resends}')
+        self._submit(data, kind, answered_by, resends, 1)
+
+    def _submit(self, data: bytes, kind, answered_by, resends, tries) -> None:
+        """Send now, or (half duplex, a request in flight) queue; ``tries`` counts this one."""
         if self.busy:
             self._queued.append((data, kind, answered_by, resends, tries))
         else:
@@ -318,7 +321,7 @@ class DeviceLink:
             self.parser.reset()
         for request in expired:
             if request.resends:
-                self.request(request.data, request.kind, request.answered_by,
+                self._submit(request.data, request.kind, request.answered_by,
                              request.resends - 1, request.tries + 1)
             elif request.tries > 1:
                 self.log.warning(f'no reply to the {request.kind} request after '

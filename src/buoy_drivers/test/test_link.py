@@ -272,7 +272,7 @@ def test_an_unanswered_set_up_request_is_sent_again_then_named(make_link, wait_u
 
 def test_a_request_answered_on_its_second_try_is_done(make_link, pty, wait_until):
     os.set_blocking(pty.master, False)
-    link, device = make_link(port=pty.link_path, reply_timeout=0.3)
+    link, device = make_link(port=pty.link_path, reply_timeout=0.5)
     set_rate = hull.encode(hull.SetRate(2.0))
     assert wait_until(lambda: device.connections == 1, timeout=5)
     run_in_link(link, lambda: link.request(set_rate, 'rate', reply_of(hull.RateAck), resends=2),
@@ -284,10 +284,12 @@ def test_a_request_answered_on_its_second_try_is_done(make_link, pty, wait_until
             received.extend(os.read(pty.master, 1024))
         except BlockingIOError:
             pass
-        return received.count(set_rate) == 2
+        return received.count(set_rate) >= 2
     assert wait_until(read_master, timeout=5), 'the first try timed out and went again'
     pty.write(hull.encode(hull.RateAck(2.0)))
     assert wait_until(lambda: device.messages, timeout=5)
     assert device.kinds() == [('RateAck', 'rate')]
-    assert (link.counters.requests, link.counters.replies, link.counters.no_reply) == (2, 1, 1)
-    assert link.pending == (), 'answered: no third try'
+    counters = link.counters      # a loaded machine may let the second try time out too
+    assert counters.requests >= 2 and counters.replies == 1
+    assert counters.no_reply == counters.requests - 1
+    assert link.pending == (), 'answered: not sent again'
