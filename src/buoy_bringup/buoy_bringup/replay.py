@@ -36,6 +36,7 @@ from buoy_log.writer import BagWriter
 from buoy_msgs.msg import MissionEvent, MissionState
 from buoy_msgs.srv import AbortMission, StartMission
 from buoy_runtime import node as runtime
+from buoy_runtime.entities import LeanEntities
 import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
@@ -216,7 +217,7 @@ def node_inputs(node, full_names):
     return sorted(subscribed - published - NOT_PLAYED)
 
 
-class ReplayNode(Node):
+class ReplayNode(LeanEntities, Node):
     """This process's node: the bag's clock, the operator's service calls, the fresh events."""
 
     def __init__(self, recording, commands, graph):

@@ -17,6 +17,7 @@ from buoy_msgs.msg import BallastCommand, MissionEvent, MissionState, SafetyStat
 from buoy_msgs.srv import AbortMission, StartMission
 from buoy_runtime import diagnostics
 from buoy_runtime import node as runtime
+from buoy_runtime.entities import LeanEntities
 from buoy_runtime.parameters import declare, floating, require, text
 from rclpy.node import Node
 from std_msgs.msg import String
@@ -40,7 +41,7 @@ PARAMETERS = (
 )
 
 
-class MissionNode(Node):
+class MissionNode(LeanEntities, Node):
     """The thin ROS side of the mission machine (see the module docstring)."""
 
     def __init__(self):

@@ -15,6 +15,7 @@ from buoy_msgs.msg import (BallastCommand, MissionEvent, MissionState, SafetySta
                            WingCommand)
 from buoy_msgs.srv import AbortMission
 from buoy_runtime import diagnostics, node as runtime
+from buoy_runtime.entities import LeanEntities
 from buoy_runtime.parameters import declare, floating
 from rclpy.node import Node
 from std_msgs.msg import String
@@ -54,7 +55,7 @@ def default_limits(values):
     return SafetyLimits.from_mission(load_mission(text, 'safety parameters'))
 
 
-class SafetyNode(Node):
+class SafetyNode(LeanEntities, Node):
     """The thin ROS side of the SafetySupervisor (see the module docstring)."""
 
     def __init__(self):

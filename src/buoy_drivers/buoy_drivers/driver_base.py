@@ -26,6 +26,7 @@ from builtin_interfaces.msg import Time
 from buoy_runtime import diagnostics as ros_diagnostics
 from buoy_runtime import node as runtime
 from buoy_runtime import parameters
+from buoy_runtime.entities import LeanEntities
 from buoy_runtime.parameters import ParameterError
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.lifecycle import LifecycleNode, LifecyclePublisher, LifecycleState
@@ -42,7 +43,7 @@ SETUP_RESENDS = 2                    # an unanswered set-up request is sent agai
 BASE_LIVE_PARAMETERS = ('frame_id', 'timeout', 'warn_hold', 'hardware_id')
 
 
-class SerialDriverNode(LifecycleNode):
+class SerialDriverNode(LeanEntities, LifecycleNode):
     """Base of the five drivers (see the module docstring)."""
 
     node_name = 'serial_driver'    # default node name
@@ -199,7 +200,9 @@ class SerialDriverNode(LifecycleNode):
 
     # --- lifecycle ---------------------------------------------------------------------
     def _autostart(self) -> None:
-        """Configure (retrying while the device is missing) and activate."""
+        """Configure (retrying while the device is missing) and activate; once only."""
+        if self._autostart_timer is None:     # a call the executor still had queued
+            return
         if self.link is None and self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
             if self._configure_error_is_permanent:
                 self._end_autostart()

@@ -10,6 +10,7 @@ import time
 
 from builtin_interfaces.msg import Time
 from buoy_runtime import node as runtime
+from buoy_runtime.entities import LeanEntities
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
@@ -22,7 +23,7 @@ from .rclpy_qos import message_class, to_rclpy
 from .reader import BagError, BagReader
 
 
-class PlayerNode(Node):
+class PlayerNode(LeanEntities, Node):
     """Publishes the messages of one bag."""
 
     def __init__(self, reader, options):

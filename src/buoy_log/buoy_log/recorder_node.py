@@ -15,6 +15,7 @@ executor wake-up, not one per message. Counts are published on ~/counts
 import time
 
 from buoy_runtime import diagnostics, node
+from buoy_runtime.entities import LeanEntities, with_message_info
 from buoy_runtime.parameters import declare, floating, integer, text, text_list
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -55,7 +56,7 @@ PARAMETERS = (   # all read-only: they are read once, at start-up
 )
 
 
-class RecorderNode(Node):
+class RecorderNode(LeanEntities, Node):
     """Records matching topics into one bag until shut down."""
 
     def __init__(self):
@@ -147,7 +148,7 @@ class RecorderNode(Node):
                     write(*taken)
 
         subscription = self.recorded[name] = self.create_subscription(
-            message_type, name, on_message,
+            message_type, name, with_message_info(on_message),
             to_rclpy(QosProfile(depth=self.queue_depth, reliability=reliability,
                                 durability=durability)), raw=True)
         self.get_logger().info(f'recording {name} [{type_name}] ({reliability}, {durability})')

@@ -13,11 +13,17 @@ Exit status: 0 after a stop, :data:`BAD_PARAMETER_STATUS` (2) when the node cann
 because of a parameter (the message names it), :data:`START_FAILURE_STATUS` (1) for the
 other start-up errors a node declares (e.g. a bag that already exists).
 
+Every node spins on the executor that ``BUOY_EXECUTOR`` names (:func:`make_executor`):
+``events`` (the default), rclpy's C++ EventsExecutor, which dispatches each message or
+timer from its own event at a tenth of the Python executor's CPU; ``single``, rclpy's
+SingleThreadedExecutor, the fallback. A bad value exits with :data:`BAD_PARAMETER_STATUS`.
+
 Before rclpy starts, the DDS network mode of ``BUOY_DDS`` is applied (buoy_runtime.dds):
 every node listens on loopback and shared memory only unless ``BUOY_DDS=multihost``,
 however it was started (``./buoy up``, ``ros2 launch``, ``ros2 run``). A bad value exits
 with :data:`BAD_PARAMETER_STATUS`.
 """
+import os
 import signal
 import sys
 import threading
@@ -26,11 +32,29 @@ from buoy_runtime.dds import apply_network_mode
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
 
 SPIN_PERIOD = 0.1            # s, the longest a stop request waits for the spin loop
 BAD_PARAMETER_STATUS = 2
 START_FAILURE_STATUS = 1
+EXECUTOR_VARIABLE = 'BUOY_EXECUTOR'
+EXECUTORS = {'events': EventsExecutor, 'single': SingleThreadedExecutor}
+DEFAULT_EXECUTOR = 'events'
+
+
+def executor_kind() -> str:
+    """Return the executor ``BUOY_EXECUTOR`` names (default ``events``); ValueError if unknown."""
+    kind = os.environ.get(EXECUTOR_VARIABLE, '') or DEFAULT_EXECUTOR
+    if kind not in EXECUTORS:
+        raise ValueError(f"{EXECUTOR_VARIABLE}={kind!r} is not one of "
+                         f"{', '.join(sorted(EXECUTORS))}")
+    return kind
+
+
+def make_executor():
+    """Return a new executor of the kind ``BUOY_EXECUTOR`` names (see the module docstring)."""
+    return EXECUTORS[executor_kind()]()
 
 
 class StopRequest:
@@ -57,7 +81,7 @@ class StopRequest:
 
 def spin(node, stop: StopRequest) -> int:
     """Spin ``node`` until ``stop``; the default ``work`` of :func:`run_node`."""
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     executor.add_node(node)
     try:
         while not stop and rclpy.ok():
@@ -78,6 +102,7 @@ def run_node(make_node, name: str, args=None, work=spin, start_errors=()) -> int
     """
     try:
         apply_network_mode()
+        executor_kind()
     except ValueError as error:
         print(f'{name}: {error}', file=sys.stderr, flush=True)
         return BAD_PARAMETER_STATUS

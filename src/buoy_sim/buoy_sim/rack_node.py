@@ -10,13 +10,14 @@ and removing every pty link when the node is destroyed.
 import time
 
 from buoy_msgs.srv import InjectFault
+from buoy_runtime.entities import LeanEntities
 from buoy_runtime.parameters import declare, integer, text
 from rclpy.node import Node
 
 from .device_rack import DeviceRack, DEVICES
 
 
-class RackNode(Node):
+class RackNode(LeanEntities, Node):
     """
     A node that runs the five emulated devices.
 

@@ -1,0 +1,54 @@
+"""
+How every node of the stack creates its ROS entities, so that they cost little on either executor.
+
+- :class:`LeanEntities`, a mixin placed before rclpy's ``Node`` or ``LifecycleNode``:
+  publishers and subscriptions are created without rclpy's default QoS event callbacks
+  (each is a waitable the SingleThreadedExecutor checks on every pass, for an
+  incompatible-QoS log line that nothing else reads; destroying entities that have them is
+  also what crashes the EventsExecutor, ros2/rclpy#1644); a caller that wants events passes
+  its own ``event_callbacks``. A timer is cancelled before it is destroyed, so an
+  EventsExecutor that still holds its handle does not run it again.
+- :func:`with_message_info`: a subscription callback that takes the message and its
+  ``MessageInfo`` on both executors. rclpy 7.1's EventsExecutor hands such a callback one
+  argument, the ``(message, info)`` pair, where the SingleThreadedExecutor hands two.
+"""
+import inspect
+
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+
+_TWO_ARGUMENTS = inspect.Signature([
+    inspect.Parameter('message', inspect.Parameter.POSITIONAL_ONLY),
+    inspect.Parameter('info', inspect.Parameter.POSITIONAL_ONLY)])
+
+
+class LeanEntities:
+    """Node mixin: entities without default event callbacks, timers cancelled on destroy."""
+
+    def create_publisher(self, *args, event_callbacks=None, **kwargs):
+        """As rclpy's, without the default event callbacks unless ``event_callbacks`` is given."""
+        if event_callbacks is None:
+            event_callbacks = PublisherEventCallbacks(use_default_callbacks=False)
+        return super().create_publisher(*args, event_callbacks=event_callbacks, **kwargs)
+
+    def create_subscription(self, *args, event_callbacks=None, **kwargs):
+        """As rclpy's, without the default event callbacks unless ``event_callbacks`` is given."""
+        if event_callbacks is None:
+            event_callbacks = SubscriptionEventCallbacks(use_default_callbacks=False)
+        return super().create_subscription(*args, event_callbacks=event_callbacks, **kwargs)
+
+    def destroy_timer(self, timer) -> bool:
+        """Cancel ``timer``, then destroy it (None: nothing to do)."""
+        if timer is None:
+            return False
+        timer.cancel()
+        return super().destroy_timer(timer)
+
+
+def with_message_info(callback):
+    """Return a subscription callback that calls ``callback(message, info)`` on any executor."""
+    def deliver(*arguments):
+        if len(arguments) == 1:             # the EventsExecutor's (message, info) pair
+            arguments = arguments[0]
+        callback(*arguments)
+    deliver.__signature__ = _TWO_ARGUMENTS  # rclpy reads it: deliver the message info
+    return deliver
