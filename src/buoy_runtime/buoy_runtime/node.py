@@ -47,8 +47,8 @@ def executor_kind() -> str:
     """Return the executor ``BUOY_EXECUTOR`` names (default ``events``); ValueError if unknown."""
     kind = os.environ.get(EXECUTOR_VARIABLE, '') or DEFAULT_EXECUTOR
     if kind not in EXECUTORS:
-        raise ValueError(f"{EXECUTOR_VARIABLE}={kind!r} is not one of "
-                         f"{', '.join(sorted(EXECUTORS))}")
+        known = ', '.join(sorted(EXECUTORS))
+        raise ValueError(f'{EXECUTOR_VARIABLE}={kind!r} is not one of {known}')
     return kind
 
 

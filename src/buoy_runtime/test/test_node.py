@@ -34,16 +34,19 @@ NODE = textwrap.dedent("""
 """)
 
 
-def start(processes, python, *ros_args):
+def start(processes, python, *ros_args, executor=None):
     args = [python, '-c', NODE] + (['--ros-args', *ros_args] if ros_args else [])
-    return processes.start(args, name='talker')
+    env = {'BUOY_EXECUTOR': executor} if executor else {}
+    return processes.start(args, name='talker', env=env)
 
 
+@pytest.mark.parametrize('executor', ['events', 'single'])
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
-def test_a_stop_signal_ends_the_node_cleanly(processes, python, ros_node, wait_until, stop_signal):
+def test_a_stop_signal_ends_the_node_cleanly(processes, python, ros_node, wait_until, stop_signal,
+                                             executor):
     received = []
     ros_node.create_subscription(String, 'chatter', received.append, 10)
-    process = start(processes, python)
+    process = start(processes, python, executor=executor)
     assert wait_until(lambda: len(received) >= 3, timeout=30, spin=ros_node), \
         processes.output(process)
     process.send_signal(stop_signal)
@@ -59,3 +62,10 @@ def test_a_bad_parameter_exits_2_naming_it(processes, python):
     output = processes.output(process)
     assert 'talker: bad parameter' in output and 'period' in output, output
     assert 'Traceback' not in output, output
+
+
+def test_an_unknown_executor_exits_2_naming_the_variable(processes, python):
+    process = start(processes, python, executor='multi')
+    assert processes.exit_status(process, 30) == 2
+    output = processes.output(process)
+    assert "BUOY_EXECUTOR='multi' is not one of events, single" in output, output

@@ -12,7 +12,6 @@ Publishes the ground truth as ``plant/state`` (buoy_msgs/PlantState), ``plant/od
 on /diagnostics; offers ``inject_fault`` (device ``plant``: the buoy's own faults, see
 PlantSource) and ``reset`` (std_srvs/Trigger).
 """
-import math
 import time
 
 from builtin_interfaces.msg import Time
@@ -30,8 +29,8 @@ from . import frames
 from .device_rack import DEVICES
 from .dynamics import Dynamics, load_parameters, Plant
 from .dynamics.params import SCHEMA
-from .plant_source import (BenchActuators, check_speed, MAX_SPEED, PLANT_DEVICE, PlantLoop,
-                           PlantSource, SimClock)
+from .plant_source import (BenchActuators, check_speed, clock_every, MAX_SPEED, PLANT_DEVICE,
+                           PlantLoop, PlantSource, SimClock)
 from .rack_node import RackNode
 
 try:
@@ -53,6 +52,9 @@ NODE_PARAMETERS = (
              'simulation time (whole steps)', 0.1, 100.0, read_only=True),
     floating('clock_rate', 200.0, 'Most /clock messages per wall second (at least one a step)',
              1.0, 10000.0, read_only=True),
+    floating('clock_period', 0.05, 'Longest simulation time between two /clock messages, s '
+             '(whole steps; it wins over clock_rate): no sim-time timer of the graph is faster',
+             0.001, 1.0, read_only=True),
     floating('max_lag', 0.1, 'Wall seconds the loop may fall behind before it gives steps up '
              '(counted)', 0.001, 10.0, read_only=True),
     flag('hil', False, 'Hardware in the loop: fly wing/state and ballast/state of the real '
@@ -161,7 +163,8 @@ class PlantNode(RackNode):
             (params['sensors.pressure_port_x'], params['sensors.pressure_port_z']),
             {frame: value[f'{frame}_xyz'] for frame in MOUNTS})
         self.publish_every = max(1, round(step_rate / publish_rate))
-        self.clock_every = max(1, math.ceil(self.speed * step_rate / value['clock_rate']))
+        self.clock_every = clock_every(self.speed, step_rate, value['clock_rate'],
+                                       value['clock_period'])
 
         self.clock_publisher = self.create_publisher(ClockMessage, '/clock', 10)
         self.state_publisher = self.create_publisher(PlantState, 'plant/state', 10)

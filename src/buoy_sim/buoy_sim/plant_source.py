@@ -152,6 +152,18 @@ def check_speed(speed: float) -> float:
     return float(speed)
 
 
+def clock_every(speed: float, step_rate: float, clock_rate: float, clock_period: float) -> int:
+    """
+    Return the steps between two /clock messages.
+
+    At most ``clock_rate`` messages per wall second, but never more than ``clock_period``
+    simulation seconds apart (the period wins): a sim-time timer at 1 / clock_period Hz then
+    keeps its rate at any speed factor.
+    """
+    by_rate = math.ceil(speed * step_rate / clock_rate)
+    return max(1, min(by_rate, math.floor(clock_period * step_rate + 1e-9)))
+
+
 class SimClock:
     """
     The plant's simulation time (s from the start), moved forward only by the plant loop.

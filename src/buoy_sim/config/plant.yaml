@@ -9,6 +9,7 @@ plant:
     step_rate: 100.0            # Hz of simulation time: fixed step dt = 1 / step_rate
     publish_rate: 20.0          # Hz of simulation time: plant/state, plant/odometry, /tf
     clock_rate: 200.0           # Hz of wall time: most /clock messages a second
+    clock_period: 0.05          # s of simulation time: longest gap between two /clock messages
     max_lag: 0.1                # s of wall time the loop may fall behind before it gives steps up
     hil: false                  # true: fly wing/state and ballast/state of real actuators
     initial_depth: 0.175        # m, depth of the hull centre at start and on reset

@@ -7,8 +7,8 @@ from buoy_drivers.protocols import ballast as ballast_protocol
 from buoy_drivers.protocols import dynamixel as dxl
 from buoy_sim.device_rack import DeviceRack
 from buoy_sim.dynamics import Plant
-from buoy_sim.plant_source import (BenchActuators, imu_truth, Pacer, PlantLoop, PlantSource,
-                                   SimClock, YAW_OF_X_AXIS)
+from buoy_sim.plant_source import (BenchActuators, clock_every, imu_truth, Pacer, PlantLoop,
+                                   PlantSource, SimClock, YAW_OF_X_AXIS)
 import pytest
 
 
@@ -334,3 +334,12 @@ def test_a_flood_weighs_the_buoy_down_for_its_duration_then_the_water_leaves():
     assert source.inject('clear') == 'plant: cleared all faults'
     source.step_to(0.01, math.pi / 2, 0.0)
     assert source.state.ballast_volume == 0.0
+
+
+@pytest.mark.parametrize('speed, steps', [(1.0, 1), (2.0, 1), (4.0, 2), (10.0, 5), (20.0, 5),
+                                          (100.0, 5)])
+def test_clock_goes_out_at_most_clock_rate_a_wall_second_and_never_coarser_than_its_period(
+        speed, steps):
+    # 100 Hz steps, 200 /clock a wall second, 50 ms of simulation time at most between two.
+    assert clock_every(speed, 100.0, 200.0, 0.05) == steps
+    assert clock_every(speed, 100.0, 200.0, 0.001) == 1      # a period below a step: every step

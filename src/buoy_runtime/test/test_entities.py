@@ -1,0 +1,59 @@
+"""buoy_runtime.entities: entities without default event handlers, message info on both executors."""
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+import pytest
+from std_msgs.msg import String
+
+from buoy_runtime.entities import LeanEntities, with_message_info
+
+
+class LeanNode(LeanEntities, Node):
+    pass
+
+
+@pytest.fixture
+def context():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+def test_publishers_and_subscriptions_have_no_default_event_handlers(context):
+    lean, plain = LeanNode('lean', context=context), Node('plain', context=context)
+    try:
+        assert plain.create_publisher(String, 'a', 10).event_handlers      # rclpy's default
+        assert plain.create_subscription(String, 'a', lambda m: None, 10).event_handlers
+        assert not lean.create_publisher(String, 'a', 10).event_handlers
+        assert not lean.create_subscription(String, 'a', lambda m: None, 10).event_handlers
+    finally:
+        lean.destroy_node()
+        plain.destroy_node()
+
+
+@pytest.mark.parametrize('executor_class', [EventsExecutor, SingleThreadedExecutor])
+def test_a_message_info_callback_gets_the_message_and_its_info_on_either_executor(
+        context, executor_class, wait_until):
+    node = LeanNode('info', context=context)
+    executor = executor_class(context=context)
+    executor.add_node(node)
+    received = []
+    try:
+        node.create_subscription(String, 'info_test', with_message_info(
+            lambda message, info: received.append((message, info))), 10)
+        publisher = node.create_publisher(String, 'info_test', 10)
+
+        def delivered():
+            publisher.publish(String(data='hello'))
+            executor.spin_once(timeout_sec=0.05)
+            return received
+        assert wait_until(delivered, timeout=10)
+        message, info = received[0]
+        assert message.data == 'hello'
+        assert info['source_timestamp'] > 0
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
