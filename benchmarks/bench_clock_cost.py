@@ -14,9 +14,8 @@ A ratio near 1 says the price is the Python executor's wake-up, not the TimeSour
 
 Second figure: the whole process's CPU per /clock message when the same node spins on
 rclpy's C++ ``rclpy.experimental.EventsExecutor`` instead, beside the SingleThreadedExecutor
-trial: what that executor would save every node of the graph. The stack does not use it:
-on the rclpy 7.1.6 wheels it crashed the recorder (``SystemError`` in ``spin_once``) and ran
-a timer's callback again after the callback had destroyed the timer.
+trial: what that executor saves every node of the graph. It is the stack's executor
+(``BUOY_EXECUTOR``, buoy_runtime README), with the workarounds of ``buoy_runtime.entities``.
 """
 import json
 import subprocess

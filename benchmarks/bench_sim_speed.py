@@ -14,21 +14,23 @@ window of WINDOW wall seconds is measured; a factor keeps up if, over that windo
   by design, so that topic's rate per simulation second falls as the speed rises.
 
 The search stops at the first factor that does not keep up. Reported beside the goal (10x).
+
+Second figure: the cores the graph's nodes used at 1x on the stack's executor (the
+EventsExecutor, ``BUOY_EXECUTOR`` unset) beside the same graph at 1x on rclpy's
+SingleThreadedExecutor (``BUOY_EXECUTOR=single``), in the same run.
 """
 import os
 import pathlib
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 
 from buoy_bringup.graph import resolve_graph_path
 from buoy_log.reader import BagReader
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from graph_run import cpu_between, node_cpu_seconds, run_graph, spin_until, Watcher
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from report import HIGHER, report
+from report import HIGHER, LOWER, report
 import yaml
 
 FACTORS = (1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0)
@@ -38,7 +40,6 @@ READY_TIMEOUT = 90.0    # wall s for the graph to come up
 RATE_SHARE = 0.97       # of a topic's speed-1 rate that counts as keeping up
 MIN_RATE = 1.0          # Hz of simulation time: slower topics are not compared
 WALL_RATE_TOPICS = ('/diagnostics',)
-DRIVERS = ('depth_driver', 'imu_driver', 'hull_driver', 'wing_driver', 'ballast_driver')
 
 
 def graph_at(speed: float, directory: pathlib.Path) -> pathlib.Path:
@@ -51,79 +52,27 @@ def graph_at(speed: float, directory: pathlib.Path) -> pathlib.Path:
     return path
 
 
-class Watcher:
-    """The latest /diagnostics status of every node, and the plant's values."""
-
-    def __init__(self, node):
-        self.levels = {}
-        self.plant = {}
-        node.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics, 50)
-
-    def reset(self):
-        """Forget what the previous graph reported."""
-        self.levels, self.plant = {}, {}
-
-    def on_diagnostics(self, message):
-        for status in message.status:
-            self.levels[status.name.split(':')[0]] = status.level
-            if status.name == 'plant':
-                self.plant = {item.key: item.value for item in status.values}
-
-    def ready(self) -> bool:
-        return bool(self.plant) and all(self.levels.get(name) == DiagnosticStatus.OK
-                                        for name in DRIVERS)
-
-    def plant_counters(self) -> tuple:
-        """Return (simulation time in s, steps given up so far) of the latest plant status."""
-        return float(self.plant['sim_time']), int(self.plant['missed_steps'])
-
-
-def graph_cpu_seconds(launcher_pid: int) -> float:
-    """CPU seconds (user + system) used so far by the launcher's child processes, the nodes."""
-    total = 0
-    for entry in pathlib.Path('/proc').iterdir():
-        try:
-            fields = (entry / 'stat').read_text().rsplit(')', 1)[1].split()
-        except (OSError, IndexError):
-            continue                      # not a process, or one that just ended
-        if int(fields[1]) == launcher_pid:
-            total += int(fields[11]) + int(fields[12])
-    return total / os.sysconf('SC_CLK_TCK')
-
-
-def spin_until(executor, condition, seconds) -> bool:
-    """Spin until ``condition()`` or ``seconds`` of wall time; returns the condition."""
-    deadline = time.monotonic() + seconds
-    while not condition() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
-    return condition()
-
-
-def trial(speed: float, executor, watcher, root: pathlib.Path) -> dict:
+def trial(speed: float, executor, watcher, root: pathlib.Path, name: str = None,
+          environment: dict = None) -> dict:
     """Run the graph at ``speed``: {'missed': steps given up, 'rates': {topic: Hz}} or error."""
-    directory = root / f'speed_{speed:g}'
+    directory = root / (name or f'speed_{speed:g}')
     directory.mkdir()
     env = dict(os.environ, BUOY_DEVICE_DIR=str(directory / 'devices'),
-               BUOY_BAG=str(directory / 'bag'))
+               BUOY_BAG=str(directory / 'bag'), **(environment or {}))
     (directory / 'devices').mkdir()
     watcher.reset()
-    with open(directory / 'graph.log', 'w') as log:
-        graph = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.launcher',
-                                  str(graph_at(speed, directory))],
-                                 env=env, stdout=log, stderr=subprocess.STDOUT)
-        try:
-            if not spin_until(executor, watcher.ready, READY_TIMEOUT):
-                return {'error': f'the graph did not come up within {READY_TIMEOUT:g} s '
-                                 f'(levels {watcher.levels})'}
-            spin_until(executor, lambda: False, 2.0)         # settle after start-up
-            start_time, start_missed = watcher.plant_counters()
-            start_cpu, start_wall = graph_cpu_seconds(graph.pid), time.monotonic()
-            spin_until(executor, lambda: False, WINDOW)
-            end_time, end_missed = watcher.plant_counters()
-            cores = (graph_cpu_seconds(graph.pid) - start_cpu) / (time.monotonic() - start_wall)
-        finally:
-            graph.send_signal(signal.SIGINT)
-            graph.wait(timeout=60)
+    with run_graph(graph_at(speed, directory), env, directory / 'graph.log') as launcher:
+        if not spin_until(executor, lambda: watcher.plant and watcher.drivers_ok(),
+                          READY_TIMEOUT):
+            return {'error': f'the graph did not come up within {READY_TIMEOUT:g} s '
+                             f'(levels {watcher.levels})'}
+        spin_until(executor, lambda: False, 2.0)         # settle after start-up
+        start_time, start_missed = watcher.plant_counters()
+        start_cpu, start_wall = node_cpu_seconds(launcher.pid), time.monotonic()
+        spin_until(executor, lambda: False, WINDOW)
+        end_time, end_missed = watcher.plant_counters()
+        cores = sum(cpu_between(start_cpu, node_cpu_seconds(launcher.pid),
+                                time.monotonic() - start_wall).values())
     counts = {}
     for message in BagReader(directory / 'bag').messages(
             start=int(start_time * 1e9), end=int(end_time * 1e9)):
@@ -146,46 +95,60 @@ def shortfalls(result: dict, reference: dict) -> list:
             and result['rates'].get(topic, 0.0) < RATE_SHARE * rate - edge]
 
 
+def search(executor, watcher, root: pathlib.Path) -> tuple:
+    """Raise the speed factor until the graph falls behind: (best, why it stopped, cores)."""
+    best, reference, load = 0.0, None, {}
+    for speed in FACTORS:
+        result = trial(speed, executor, watcher, root)
+        if 'error' in result:
+            return best, f'{speed:g}x: {result["error"]}', load
+        reference = reference or result
+        load[speed] = result['cores']
+        short = shortfalls(result, reference)
+        print(f'  {speed:g}x: {result["span"]:.1f} s of simulation time, '
+              f'the nodes used {result["cores"]:.2f} of {os.cpu_count()} cores, '
+              f'{result["missed"]} steps given up, '
+              f'{"topics short: " + ", ".join(short) if short else "every topic at rate"}',
+              flush=True)
+        if result['missed'] or short:
+            return best, (f'{speed:g}x fails: {result["missed"]} steps given up'
+                          + (f'; short: {", ".join(short)}' if short else '')), load
+        best = speed
+    return best, 'every factor kept up', load
+
+
 def main() -> int:
-    """Step the speed factor up until the graph stops keeping up; report the last that did."""
+    """Find the highest speed factor; then the cores at 1x on the fallback executor."""
     rclpy.init()
     node = rclpy.create_node('bench_sim_speed')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     watcher = Watcher(node)
-    best, reference, reason, load = 0.0, None, '', {}
     try:
         with tempfile.TemporaryDirectory(prefix='bench-sim-speed-') as temporary:
-            for speed in FACTORS:
-                result = trial(speed, executor, watcher, pathlib.Path(temporary))
-                if 'error' in result:
-                    reason = f'{speed:g}x: {result["error"]}'
-                    break
-                reference = reference or result
-                load[speed] = result['cores']
-                short = shortfalls(result, reference)
-                print(f'  {speed:g}x: {result["span"]:.1f} s of simulation time, '
-                      f'the nodes used {result["cores"]:.2f} of {os.cpu_count()} cores, '
-                      f'{result["missed"]} steps given up, '
-                      f'{"topics short: " + ", ".join(short) if short else "every topic at rate"}',
-                      flush=True)
-                if result['missed'] or short:
-                    reason = f'{speed:g}x fails: {result["missed"]} steps given up' + \
-                             (f'; short: {", ".join(short)}' if short else '')
-                    break
-                best = speed
+            root = pathlib.Path(temporary)
+            best, reason, load = search(executor, watcher, root)
+            fallback = trial(1.0, executor, watcher, root, 'single_executor',
+                             {'BUOY_EXECUTOR': 'single'})
     finally:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
-    if reference is None:
+    if 1.0 not in load:
         print(f'sim_speed: {reason}', file=sys.stderr)
         return 1
     report('sim_speed', 'whole sim graph keeps up (no step given up, every topic at rate)',
            best, 'x', 'goal', GOAL, HIGHER, goal=f'>= {GOAL:g}x',
            note=f'factors tried {", ".join(f"{f:g}" for f in FACTORS)}; {WINDOW:g} wall s each; '
-                f'{reason or "every factor kept up"}; cores used by the nodes: '
+                f'{reason}; cores used by the nodes: '
                 + ', '.join(f'{cores:.2f} at {speed:g}x' for speed, cores in load.items()))
+    if 'error' in fallback:
+        print(f'sim_speed: single executor at 1x: {fallback["error"]}', file=sys.stderr)
+        return 1
+    report('sim_speed', 'cores used by the whole sim graph at 1x (EventsExecutor)', load[1.0],
+           'cores', 'the same graph on the SingleThreadedExecutor (BUOY_EXECUTOR=single)',
+           fallback['cores'], LOWER,
+           note=f'{WINDOW:g} wall s; {fallback["missed"]} steps given up on the fallback')
     return 0
 
 

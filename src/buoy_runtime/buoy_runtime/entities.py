@@ -8,6 +8,9 @@ How every node of the stack creates its ROS entities, so that they cost little o
   also what crashes the EventsExecutor, ros2/rclpy#1644); a caller that wants events passes
   its own ``event_callbacks``. A timer is cancelled before it is destroyed, so an
   EventsExecutor that still holds its handle does not run it again.
+- :class:`PolledSubscription`: a subscription that no executor dispatches; its owner takes
+  what arrived in a step of its own (a 50 Hz sensor read by a 20 Hz check costs no
+  executor wake-up per message).
 - :func:`with_message_info`: a subscription callback that takes the message and its
   ``MessageInfo`` on both executors. rclpy 7.1's EventsExecutor hands such a callback one
   argument, the ``(message, info)`` pair, where the SingleThreadedExecutor hands two.
@@ -15,6 +18,8 @@ How every node of the stack creates its ROS entities, so that they cost little o
 import inspect
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.qos import QoSProfile
 
 _TWO_ARGUMENTS = inspect.Signature([
     inspect.Parameter('message', inspect.Parameter.POSITIONAL_ONLY),
@@ -52,3 +57,34 @@ def with_message_info(callback):
         callback(*arguments)
     deliver.__signature__ = _TWO_ARGUMENTS  # rclpy reads it: deliver the message info
     return deliver
+
+
+class PolledSubscription:
+    """
+    A subscription of ``node`` that no executor dispatches: :meth:`take` returns what arrived.
+
+    It is on the DDS graph like any other (``ros2 topic info`` lists it); ``depth`` bounds
+    what it keeps between two takes (the oldest are dropped beyond it).
+    """
+
+    def __init__(self, node, msg_type, topic: str, depth: int):
+        self.msg_type = msg_type
+        with node.handle:
+            self._handle = rclpy_implementation.Subscription(
+                node.handle, msg_type, topic, QoSProfile(depth=depth).get_c_qos_profile())
+        self.depth = depth
+
+    def take(self) -> list:
+        """Return the messages that arrived since the last take, oldest first."""
+        taken = []
+        with self._handle:
+            while len(taken) < self.depth:
+                pair = self._handle.take_message(self.msg_type, False)
+                if pair is None:
+                    break
+                taken.append(pair[0])
+        return taken
+
+    def destroy(self) -> None:
+        """Leave the DDS graph."""
+        self._handle.destroy_when_not_in_use()

@@ -1,12 +1,11 @@
-"""buoy_runtime.entities: entities without default event handlers, message info on both executors."""
+"""buoy_runtime.entities: no default event handlers, message info on both executors, polling."""
+from buoy_runtime.entities import LeanEntities, PolledSubscription, with_message_info
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-import pytest
 from std_msgs.msg import String
-
-from buoy_runtime.entities import LeanEntities, with_message_info
 
 
 class LeanNode(LeanEntities, Node):
@@ -57,3 +56,28 @@ def test_a_message_info_callback_gets_the_message_and_its_info_on_either_executo
         executor.shutdown()
         node.destroy_node()
 
+
+def test_a_polled_subscription_is_never_dispatched_and_takes_what_arrived(context, wait_until):
+    node = LeanNode('polled', context=context)
+    executor = EventsExecutor(context=context)
+    executor.add_node(node)
+    try:
+        polled = PolledSubscription(node, String, 'polled_test', depth=5)
+        publisher = node.create_publisher(String, 'polled_test', 10)
+        assert wait_until(lambda: publisher.get_subscription_count() == 1, timeout=10)
+        for number in range(8):
+            publisher.publish(String(data=str(number)))
+        executor.spin_once(timeout_sec=0.1)          # nothing for the executor to run
+        takes = []
+
+        def took_the_last():
+            takes.append(polled.take())
+            return takes[-1] and takes[-1][-1].data == '7'
+        assert wait_until(took_the_last, timeout=10)
+        numbers = [int(m.data) for take in takes for m in take]
+        assert numbers == sorted(set(numbers)) and all(len(take) <= 5 for take in takes)
+        assert polled.take() == []
+        polled.destroy()
+    finally:
+        executor.shutdown()
+        node.destroy_node()
