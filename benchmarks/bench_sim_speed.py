@@ -71,14 +71,15 @@ def trial(speed: float, executor, watcher, root: pathlib.Path, name: str = None,
         start_cpu, start_wall = node_cpu_seconds(launcher.pid), time.monotonic()
         spin_until(executor, lambda: False, WINDOW)
         end_time, end_missed = watcher.plant_counters()
-        cores = sum(cpu_between(start_cpu, node_cpu_seconds(launcher.pid),
-                                time.monotonic() - start_wall).values())
+        by_node = cpu_between(start_cpu, node_cpu_seconds(launcher.pid),
+                              time.monotonic() - start_wall)
     counts = {}
     for message in BagReader(directory / 'bag').messages(
             start=int(start_time * 1e9), end=int(end_time * 1e9)):
         counts[message.topic] = counts.get(message.topic, 0) + 1
     span = end_time - start_time
-    return {'missed': end_missed - start_missed, 'span': span, 'cores': cores,
+    return {'missed': end_missed - start_missed, 'span': span, 'cores': sum(by_node.values()),
+            'by_node': by_node,
             'rates': {topic: count / span for topic, count in counts.items()}}
 
 
@@ -95,18 +96,25 @@ def shortfalls(result: dict, reference: dict) -> list:
             and result['rates'].get(topic, 0.0) < RATE_SHARE * rate - edge]
 
 
+def breakdown(by_node: dict) -> str:
+    """Return the nodes' cores, largest first."""
+    return ', '.join(f'{name} {cores:.2f}' for name, cores in
+                     sorted(by_node.items(), key=lambda item: -item[1]))
+
+
 def search(executor, watcher, root: pathlib.Path) -> tuple:
-    """Raise the speed factor until the graph falls behind: (best, why it stopped, cores)."""
+    """Raise the speed factor until the graph falls behind: (best, why it stopped, results)."""
     best, reference, load = 0.0, None, {}
     for speed in FACTORS:
         result = trial(speed, executor, watcher, root)
         if 'error' in result:
             return best, f'{speed:g}x: {result["error"]}', load
         reference = reference or result
-        load[speed] = result['cores']
+        load[speed] = result
         short = shortfalls(result, reference)
         print(f'  {speed:g}x: {result["span"]:.1f} s of simulation time, '
-              f'the nodes used {result["cores"]:.2f} of {os.cpu_count()} cores, '
+              f'the nodes used {result["cores"]:.2f} of {os.cpu_count()} cores '
+              f'({breakdown(result["by_node"])}), '
               f'{result["missed"]} steps given up, '
               f'{"topics short: " + ", ".join(short) if short else "every topic at rate"}',
               flush=True)
@@ -137,18 +145,21 @@ def main() -> int:
     if 1.0 not in load:
         print(f'sim_speed: {reason}', file=sys.stderr)
         return 1
+    results_1x = load[1.0]
     report('sim_speed', 'whole sim graph keeps up (no step given up, every topic at rate)',
            best, 'x', 'goal', GOAL, HIGHER, goal=f'>= {GOAL:g}x',
            note=f'factors tried {", ".join(f"{f:g}" for f in FACTORS)}; {WINDOW:g} wall s each; '
                 f'{reason}; cores used by the nodes: '
-                + ', '.join(f'{cores:.2f} at {speed:g}x' for speed, cores in load.items()))
+                + ', '.join(f'{r["cores"]:.2f} at {speed:g}x' for speed, r in load.items()))
     if 'error' in fallback:
         print(f'sim_speed: single executor at 1x: {fallback["error"]}', file=sys.stderr)
         return 1
-    report('sim_speed', 'cores used by the whole sim graph at 1x (EventsExecutor)', load[1.0],
+    report('sim_speed', 'cores used by the whole sim graph at 1x (EventsExecutor)',
+           results_1x['cores'],
            'cores', 'the same graph on the SingleThreadedExecutor (BUOY_EXECUTOR=single)',
            fallback['cores'], LOWER,
-           note=f'{WINDOW:g} wall s; {fallback["missed"]} steps given up on the fallback')
+           note=f'{WINDOW:g} wall s; by node: {breakdown(results_1x["by_node"])}; fallback: '
+                f'{breakdown(fallback["by_node"])}, {fallback["missed"]} steps given up')
     return 0
 
 
