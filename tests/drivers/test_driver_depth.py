@@ -5,7 +5,10 @@ Also the fault behaviour every driver shares (driver_base, link): garbage, corru
 truncated frames, silence -> STALE, unplug/replug -> reconnect within about a second. One
 smoke test runs the executable over DDS; the others run the driver node in the test process.
 """
+import threading
+import time
 
+from builtin_interfaces.msg import Time
 from buoy_drivers.depth_driver import DepthDriver
 from buoy_drivers.diagnostics import ERROR, OK, STALE, WARN
 from buoy_msgs.msg import Depth
@@ -134,3 +137,38 @@ def test_unplug_fault_of_the_emulator_reconnects_after_it_ends(depth_setup, spin
     assert spin(lambda: len(depth) > count, timeout=4.0), \
         'the transmitter is re-initialised and read again'
     wait_level(status, OK, timeout=6.0)
+
+
+def run_simulation_clock(node, until, speed, step):
+    """Publish /clock from 0 to ``until`` s in ``step``s, ``speed`` times the wall clock."""
+    from rosgraph_msgs.msg import Clock
+    clock = node.create_publisher(Clock, '/clock', 10)
+    start, ticks = time.monotonic(), 0
+    while ticks * step <= until:
+        due = start + ticks * step / speed
+        while time.monotonic() < due:
+            node.executor.spin_once(timeout_sec=max(0.0, due - time.monotonic()))
+        stamp = round(ticks * step * 1e9)
+        clock.publish(Clock(clock=Time(sec=stamp // 10**9, nanosec=stamp % 10**9)))
+        ticks += 1
+    node.destroy_publisher(clock)
+
+
+def test_on_simulation_time_the_driver_polls_as_the_clock_advances(keller, local_driver, listen,
+                                                                   ros_node):
+    from rclpy.executors import SingleThreadedExecutor
+    depth = listen(Depth, 'depth')
+    node, _ = local_driver(DepthDriver, depth, port=keller.link_path, rate_hz=10.0,
+                           use_sim_time=True, **PARAMETERS)
+    executor = SingleThreadedExecutor(context=ros_node.context)    # as its own process would
+    executor.add_node(node)
+    spinning = threading.Thread(target=executor.spin, daemon=True)
+    spinning.start()
+    try:
+        run_simulation_clock(ros_node, until=12.0, speed=2.0, step=0.02)
+    finally:
+        executor.shutdown()
+        spinning.join()
+    seconds = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in depth.messages]
+    polls = sum(1 for t in seconds if 1.0 <= t < 11.0)
+    assert 60 <= polls <= 101, f'{polls} readings in 10 s of simulation time at 10 Hz'

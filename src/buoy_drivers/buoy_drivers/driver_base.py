@@ -28,6 +28,8 @@ from buoy_runtime import node as runtime
 from buoy_runtime import parameters
 from buoy_runtime.parameters import ParameterError
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode, LifecyclePublisher, LifecycleState
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.subscription import Subscription
@@ -37,9 +39,12 @@ from . import diagnostics
 from .link import DeviceLink
 from .transport import SerialTransport, TransportError
 
-READ_TIMEOUT = 0.01                  # s, longest a read blocks the I/O thread
+READ_TIMEOUT = 0.01                  # s, longest a read waits on a port without a descriptor
 SETUP_RESENDS = 2                    # an unanswered set-up request is sent again this often
 BASE_LIVE_PARAMETERS = ('frame_id', 'timeout', 'warn_hold', 'hardware_id')
+# Any change of simulation time, forward or back, or the clock's source.
+CLOCK_MOVES = JumpThreshold(min_forward=Duration(nanoseconds=1),
+                            min_backward=Duration(nanoseconds=-1), on_clock_change=True)
 
 
 class SerialDriverNode(LifecycleNode):
@@ -72,6 +77,7 @@ class SerialDriverNode(LifecycleNode):
         self._configure_error_is_permanent = False
         self._autostart_timer = None
         self._waiting_since = None
+        self._clock_moves = None       # the jump callback that wakes the link (sim time)
         self.add_on_set_parameters_callback(self._check_parameter_changes)
         self.add_post_set_parameters_callback(self._apply_parameter_changes)
         if self.get_parameter('autostart').value:
@@ -237,14 +243,19 @@ class SerialDriverNode(LifecycleNode):
         status.connected(time.monotonic())
         self.status, self.transport, self.parser = status, transport, self.make_parser()
         rate = value('rate_hz').value
+        on_sim_time = value('use_sim_time').value
         self.link = DeviceLink(
             transport, self.parser, status, self.get_logger(),
             on_message=self._on_link_message, on_connected=self.on_connected, poll=self.poll,
             poll_period=1.0 / rate if self.polled else None, reply_timeout=self.reply_timeout,
             reconnect_period=value('reconnect_period').value, resync_on_timeout=self.polled,
             half_duplex=self.polled,      # the polled devices sit on half-duplex buses
-            frame_delimiter=self.frame_delimiter, poll_clock=self._poll_clock,
+            frame_delimiter=self.frame_delimiter,
+            poll_clock=self._simulation_seconds if on_sim_time else time.monotonic,
             stamp_clock=lambda: self.get_clock().now().nanoseconds)
+        if on_sim_time and self.polled:   # each /clock update wakes the link for its polls
+            self._clock_moves = self.get_clock().create_jump_callback(
+                CLOCK_MOVES, post_callback=self.link.poll_clock_moved)
         self._interfaces = self.create_interfaces()
         self._diagnostics = ros_diagnostics.DiagnosticsPublisher(self, self.diagnostics_report)
         self.get_logger().info(f"configured: {self.device} on '{transport.port}'")
@@ -264,11 +275,8 @@ class SerialDriverNode(LifecycleNode):
                 return
         self.get_logger().error(f'configure failed: {error}', throttle_duration_sec=10.0)
 
-    def _poll_clock(self) -> float:
-        """Return the poll clock, s: the node clock under use_sim_time, else monotonic."""
-        if self.get_parameter('use_sim_time').value:
-            return self.get_clock().now().nanoseconds * 1e-9
-        return time.monotonic()
+    def _simulation_seconds(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Enable the publishers and start the I/O thread."""
@@ -314,6 +322,9 @@ class SerialDriverNode(LifecycleNode):
     def _release(self) -> None:
         self._stop_link()
         self.link = None
+        if self._clock_moves is not None:
+            self._clock_moves.unregister()
+            self._clock_moves = None
         if self.transport is not None:
             self.transport.close()
             self.transport = None
@@ -330,6 +341,7 @@ class SerialDriverNode(LifecycleNode):
         elif isinstance(entity, Subscription):
             self.destroy_subscription(entity)
         elif isinstance(entity, Timer):
+            entity.cancel()         # an executor holding the handle does not call it again
             self.destroy_timer(entity)
         else:
             self.destroy_publisher(entity)

@@ -4,9 +4,14 @@ The link to one serial device: I/O thread, polls, request/reply matching, reconn
 A :class:`DeviceLink` owns a :class:`~buoy_drivers.transport.SerialTransport` and the
 device's stream parser while it runs. Its thread, and only its thread, touches them:
 
-- it reads (at most ``transport.timeout`` per read) and feeds the parser; a valid message
-  goes to ``on_message(message, request, stamp_ns)``, where ``request`` is the
-  :class:`Request` it answers, or None for a message the device sent unasked;
+- it sleeps in one wait until something is due: bytes arrive on the port, a poll falls
+  due, the oldest pending request's reply times out, or another thread hands it work
+  (:meth:`submit`, :meth:`poll_clock_moved`, :meth:`stop` wake it at once). A port without a file
+  descriptor (a pyserial URL such as ``loop://``) is read with its ``transport.timeout``
+  instead, a bounded wait;
+- it feeds what it reads to the parser; a valid message goes to
+  ``on_message(message, request, stamp_ns)``, where ``request`` is the :class:`Request` it
+  answers, or None for a message the device sent unasked;
 - a request names the replies that answer it (``answered_by``, a predicate on a decoded
   message): a reply goes to the oldest pending request it answers, never to another one;
   a request still unanswered ``reply_timeout`` seconds after it was sent counts as
@@ -17,10 +22,14 @@ device's stream parser while it runs. Its thread, and only its thread, touches t
 - with ``half_duplex`` (a bus such as RS-485, where the device's reply and the next request
   would collide) one request is in flight at a time: the next one waits in a queue until the
   reply comes or times out, and a poll falls due only when nothing is in flight or queued;
-- every ``poll_period`` seconds of ``poll_clock`` it calls ``poll()`` (request/response
-  devices); ``poll_clock`` is injectable (a simulation clock), while reply timeouts and
+- it calls ``poll()`` (request/response devices) every ``poll_period`` seconds of
+  ``poll_clock``. On the default monotonic clock the wait ends when the next poll is due;
+  any other clock (simulation time) runs at a rate the link does not know, so its owner
+  calls :meth:`poll_clock_moved` whenever that clock advances. Reply timeouts and
   reconnects always run on the monotonic wall clock;
-- it runs the work that other threads hand it with :meth:`submit`;
+- while the line is silent it checks, every ``PATH_CHECK_PERIOD`` at most, that the port's
+  path still names the device it opened (never while bytes flow: a device that goes away
+  also fails its reads at once);
 - on a transport failure it closes the port and reopens it every ``reconnect_period``
   seconds, then calls ``on_connected()`` again (the device's set-up requests).
 
@@ -32,6 +41,8 @@ its frame took on the line (10 bits a byte at the transport's baud rate), split 
 import collections
 from dataclasses import dataclass
 import queue
+import select
+import socket
 import threading
 import time
 from typing import Callable
@@ -41,6 +52,7 @@ from .transport import TransportError
 
 BITS_PER_BYTE = 10          # 8N1: start bit, 8 data bits, stop bit
 LOG_THROTTLE = 5.0          # s between two logs of the same failing handler
+PATH_CHECK_PERIOD = 0.5     # s of silence on the line between two checks of the port's path
 
 
 @dataclass(frozen=True)
@@ -71,10 +83,22 @@ class LinkCounters:
     no_reply: int = 0          # requests that timed out
     unsolicited: int = 0       # messages that answer no pending request (streamed data)
     reconnects: int = 0        # times the port was reopened after a failure
+    turns: int = 0             # turns of the I/O loop, each one after a wait (wake-ups)
 
 
 def _ignore(*_args) -> None:
     pass
+
+
+def next_poll_time(due: float, now: float, period: float) -> float:
+    """
+    Return when the poll after one due at ``due`` and sent at ``now`` falls due.
+
+    On schedule: a poll late by less than a period leaves the next one where it was, so a
+    late cycle costs no rate; a longer stall starts the schedule afresh from ``now``.
+    """
+    following = due + period
+    return following if following > now else now + period
 
 
 class DeviceLink:
@@ -83,7 +107,8 @@ class DeviceLink:
 
     ``on_connected()``, ``poll()`` and ``on_message(message, request, stamp_ns)`` run in the
     I/O thread; they may call :meth:`request`. ``stamp_clock()`` gives stamps in ns (the
-    node's clock), ``poll_clock()`` seconds; ``log`` is a logger with debug/info/warning/error.
+    node's clock), ``poll_clock()`` seconds; ``log`` is a logger with
+    debug/info/warning/error.
     """
 
     def __init__(self, transport, parser, status: diagnostics.DeviceStatus, log, *,
@@ -109,6 +134,7 @@ class DeviceLink:
         self.half_duplex = half_duplex
         self.frame_delimiter = frame_delimiter
         self.poll_clock = poll_clock
+        self._poll_clock_is_wall = poll_clock is time.monotonic    # the wait knows its rate
         self.stamp_clock = stamp_clock
         self._on_message = on_message
         self._on_connected = on_connected
@@ -119,8 +145,12 @@ class DeviceLink:
         self._stop = threading.Event()
         self._stopping = threading.Event()
         self._thread = None
+        self._waker = None          # (receiving, sending) socket pair while the thread runs
+        self._waker_lock = threading.Lock()
+        self._wake_receiver = None  # the thread's end of the pair
         self._last_stamp = 0
-        self._next_poll = None
+        self._next_poll = None      # poll_clock s of the next poll
+        self._quiet_since = 0.0     # monotonic s of the last byte read or path check
         self._last_failure_log = -LOG_THROTTLE
         self._lost = False          # the port failed at least once
 
@@ -135,6 +165,11 @@ class DeviceLink:
         if self._thread is None:
             self._stop.clear()
             self._stopping.clear()
+            receiving, sending = socket.socketpair()
+            receiving.setblocking(False)
+            sending.setblocking(False)
+            self._waker = (receiving, sending)
+            self._wake_receiver = receiving
             self._thread = threading.Thread(target=self._run, name=name, daemon=True)
             self._thread.start()
         return self
@@ -143,9 +178,14 @@ class DeviceLink:
         """Stop the I/O thread (the port stays as it is: the owner closes it)."""
         self._stopping.set()
         self._stop.set()
+        self._wake()
         if self._thread is not None:
             self._thread.join(timeout=timeout)
             self._thread = None
+        with self._waker_lock:
+            waker, self._waker = self._waker, None
+        for end in waker or ():
+            end.close()
 
     def stopping(self) -> None:
         """
@@ -158,6 +198,25 @@ class DeviceLink:
     def submit(self, work) -> None:
         """Run ``work()`` in the I/O thread (e.g. from a ROS callback); dropped on a failure."""
         self._outbox.put(work)
+        self._wake()
+
+    def poll_clock_moved(self, *_jump) -> None:
+        """
+        Tell the I/O thread that ``poll_clock`` advanced (any thread): a poll may be due.
+
+        Fit to be a clock's jump callback (the jump it is given is not needed).
+        """
+        self._wake()
+
+    def _wake(self) -> None:
+        """Make the I/O thread's wait return (a byte on the wake-up socket)."""
+        with self._waker_lock:
+            if self._waker is None:
+                return
+            try:
+                self._waker[1].send(b'\0')
+            except OSError:         # full: the thread has wake-ups to read already
+                pass
 
     # --- for the callbacks (I/O thread) ------------------------------------------------
     def request(self, data: bytes, kind: str = None, answered_by=None, resends: int = 0) -> None:
@@ -219,6 +278,7 @@ class DeviceLink:
                     self._queued.clear()
                     self.parser.reset()
                     self._next_poll = None
+                    self._quiet_since = time.monotonic()
                     self._on_connected()
                     need_setup = False
                 self._cycle()
@@ -233,25 +293,64 @@ class DeviceLink:
                 self._stop.wait(self.reconnect_period)
 
     def _cycle(self) -> None:
-        """One turn: submitted work, expired requests, a poll if due, one read, queued requests."""
+        """One turn: submitted work, expired requests, a poll if due, one wait and read."""
         self._run_submitted()
-        if self.poll_period is not None:
-            now = self.poll_clock()
-            if self._next_poll is None or now < self._next_poll - self.poll_period:
-                self._next_poll = now               # first poll, or the clock went back
-            self._expire(time.monotonic())
-            if now >= self._next_poll and not self.busy:
-                self._poll()
-                # On schedule: a poll late by less than a period leaves the next one where it
-                # was, so reads that block the loop cost no rate; a longer stall starts afresh.
-                self._next_poll += self.poll_period
-                if self._next_poll <= now:
-                    self._next_poll = now + self.poll_period
         self._expire(time.monotonic())
-        data = self.transport.read()
-        if data:
-            self.feed(data, self.stamp_clock())
+        self._poll_if_due()
         self._send_queued()
+        data = self._wait_and_read(self._wait_time(time.monotonic()))
+        self.counters.turns += 1
+        if data:
+            self._quiet_since = time.monotonic()
+            self.feed(data, self.stamp_clock())
+        else:
+            self._check_path()
+        self._send_queued()
+
+    def _poll_if_due(self) -> None:
+        if self.poll_period is None or self.busy:
+            return
+        now = self.poll_clock()
+        if self._next_poll is None or now < self._next_poll - self.poll_period:
+            self._next_poll = now               # first poll, or the clock went back
+        if now >= self._next_poll:
+            self._poll()
+            self._next_poll = next_poll_time(self._next_poll, now, self.poll_period)
+
+    def _wait_time(self, now: float) -> float:
+        """Return how long the wait may last: until the first thing that falls due."""
+        due = self._quiet_since + PATH_CHECK_PERIOD
+        if self._pending:
+            due = min(due, min(r.sent_at for r in self._pending) + self.reply_timeout)
+        if self._next_poll is not None and not self.busy and self._poll_clock_is_wall:
+            due = min(due, self._next_poll)     # other clocks: poll_clock_moved() wakes
+        return max(0.0, due - now)
+
+    def _wait_and_read(self, timeout: float) -> bytes:
+        """Wait up to ``timeout`` s for bytes or a wake-up; return the bytes read (or b'')."""
+        fd = self.transport.fileno()
+        receiving = self._wake_receiver
+        if fd is None:                      # no descriptor to wait on: a bounded read
+            self._drain(receiving)
+            return self.transport.read()
+        readable, _, _ = select.select((fd, receiving), (), (), timeout)
+        if receiving in readable:
+            self._drain(receiving)
+        return self.transport.read() if fd in readable else b''
+
+    @staticmethod
+    def _drain(receiving: socket.socket) -> None:
+        try:
+            receiving.recv(4096)
+        except BlockingIOError:
+            pass
+
+    def _check_path(self) -> None:
+        """Silent for PATH_CHECK_PERIOD: check that the port's path still names the device."""
+        now = time.monotonic()
+        if now - self._quiet_since >= PATH_CHECK_PERIOD:
+            self._quiet_since = now
+            self.transport.check_present()
 
     def _on_lost(self, error: TransportError) -> None:
         self._lost = True
@@ -310,7 +409,7 @@ class DeviceLink:
         return None
 
     def _expire(self, now: float) -> None:
-        expired = [r for r in self._pending if now - r.sent_at > self.reply_timeout]
+        expired = [r for r in self._pending if now - r.sent_at >= self.reply_timeout]
         if not expired:
             return
         for request in expired:

@@ -4,10 +4,13 @@ Byte transport to one serial device: a device path, a pty, or any pyserial URL (
 No ROS here. A :class:`SerialTransport` opens, reads with a timeout, writes, closes and
 reopens its port, counts the bytes both ways, and turns every pyserial/OS failure into a
 :class:`TransportError` that names the port. A device that disappears (USB unplug, the
-pty's other side closing) surfaces as a TransportError from :meth:`read` or :meth:`write`;
-the caller closes and calls :meth:`open` again until it succeeds.
+pty's other side closing) surfaces as a TransportError from :meth:`read` or :meth:`write`,
+and a port path that vanished or now names another device (a udev or pty symlink) from
+:meth:`check_present`; the caller closes and calls :meth:`open` again until it succeeds.
+:meth:`fileno` gives the descriptor to wait on (None for URLs such as ``loop://``).
 """
 from dataclasses import dataclass
+import io
 import os
 import threading
 
@@ -103,13 +106,22 @@ class SerialTransport:
             except (serial.SerialException, OSError):
                 pass
 
+    def fileno(self):
+        """Return the open port's file descriptor to wait on, or None (not open, or a URL)."""
+        handle = self._serial
+        if handle is None:
+            return None
+        try:
+            return handle.fileno()
+        except io.UnsupportedOperation:    # io.RawIOBase's answer: a URL without one
+            return None
+
     def read(self, size: int = MAX_READ_SIZE) -> bytes:
         """Return what arrived (waiting at most ``timeout`` for the first byte); b'' on timeout."""
         handle = self._require_open()
         try:
             first = handle.read(1)
             if not first:
-                self._check_still_present()
                 return b''
             waiting = handle.in_waiting
             data = first + (handle.read(min(waiting, size - 1)) if waiting and size > 1 else b'')
@@ -130,8 +142,9 @@ class SerialTransport:
             raise TransportError(self.port, f'write failed, device gone? ({error})') from error
         self.counters.bytes_written += len(data)
 
-    def _check_still_present(self) -> None:
+    def check_present(self) -> None:
         """Raise if the port's path vanished or now names another device (udev link, pty link)."""
+        self._require_open()
         if self._opened_path is None:
             return
         if not os.path.exists(self.port) or os.path.realpath(self.port) != self._opened_path:

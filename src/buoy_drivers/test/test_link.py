@@ -2,8 +2,10 @@
 import logging
 import os
 import threading
+import time
 
 from buoy_drivers import diagnostics
+from buoy_drivers import link as link_module
 from buoy_drivers.link import BITS_PER_BYTE, DeviceLink, reply_of
 from buoy_drivers.protocols import ascii_line, ballast, hull, vn100
 from buoy_drivers.transport import SerialTransport
@@ -108,8 +110,10 @@ def test_polls_follow_the_injected_clock_not_the_wall_clock(make_link, wait_unti
         run_in_link(link, lambda: None, wait_until)
     assert device.polls == 1
     clock[0] = 100.5
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 2, timeout=5)
     clock[0] = 10.0         # the clock went back (a simulation restarted): poll again at once
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 3, timeout=5)
     run_in_link(link, lambda: None, wait_until)
     assert device.polls == 3
@@ -120,15 +124,20 @@ def test_a_late_poll_keeps_the_schedule_and_a_stall_restarts_it(make_link, wait_
     link, device = make_link(poll_period=0.5, poll_clock=lambda: clock[0])
     assert wait_until(lambda: device.polls == 1, timeout=5)
     clock[0] = 100.9            # 0.4 s late: the next poll stays due at 101.0
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 2, timeout=5)
     clock[0] = 101.0
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 3, timeout=5)
     clock[0] = 103.2            # a stall of several periods: one poll, the next at 103.7
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 4, timeout=5)
     clock[0] = 103.6
+    link.poll_clock_moved()
     run_in_link(link, lambda: None, wait_until)
     assert device.polls == 4
     clock[0] = 103.7
+    link.poll_clock_moved()
     assert wait_until(lambda: device.polls == 5, timeout=5)
 
 
@@ -144,12 +153,20 @@ def test_half_duplex_sends_one_request_at_a_time_and_a_poll_waits_for_it(make_li
         return link.transport.counters.bytes_written, [r.kind for r in link.pending]
     assert run_in_link(link, send, wait_until) == (0, ['limits']), 'the second request waits'
     clock[0] = 100.5            # a poll falls due while a request is in flight: it waits too
+    link.poll_clock_moved()
     run_in_link(link, lambda: None, wait_until)
     assert device.polls == 1 and link.busy
     assert wait_until(lambda: device.kinds() == [('RateAck', 'rate')], timeout=5), \
         'the second request leaves once the first timed out'
     assert link.counters.no_reply == 1
     assert wait_until(lambda: device.polls == 2, timeout=5), 'then the poll'
+
+
+def test_a_link_on_the_monotonic_clock_wakes_itself_for_its_polls(make_link, wait_until,
+                                                                  monkeypatch):
+    monkeypatch.setattr(link_module, 'PATH_CHECK_PERIOD', 3600.0)   # nothing else falls due
+    link, device = make_link(poll_period=0.05)
+    assert wait_until(lambda: device.polls >= 4, timeout=5)
 
 
 def test_each_frame_of_one_read_is_stamped_from_its_own_arrival(make_link):
@@ -293,3 +310,64 @@ def test_a_request_answered_on_its_second_try_is_done(make_link, pty, wait_until
     assert counters.requests >= 2 and counters.replies == 1
     assert counters.no_reply == counters.requests - 1
     assert link.pending == (), 'answered: not sent again'
+
+
+def read_master_until(pty, received, wanted):
+    """Read what the link wrote to the pty into ``received``; whether it holds ``wanted``."""
+    try:
+        received.extend(os.read(pty.master, 1024))
+    except BlockingIOError:
+        pass
+    return received.count(wanted)
+
+
+def test_work_handed_to_an_idle_link_runs_at_once_not_at_its_next_timeout(
+        make_link, pty, wait_until, monkeypatch):
+    monkeypatch.setattr(link_module, 'PATH_CHECK_PERIOD', 3600.0)   # nothing else falls due
+    os.set_blocking(pty.master, False)
+    link, device = make_link(port=pty.link_path)
+    assert wait_until(lambda: device.connections == 1, timeout=5)
+    query = hull.encode(hull.Query())
+    received = bytearray()
+    for count in range(1, 4):           # nothing arrives: the thread sleeps until woken
+        link.submit(lambda: link.request(query))
+        assert wait_until(lambda: read_master_until(pty, received, query) == count,
+                          timeout=5, period=0.002), f'write {count} never left'
+
+
+def test_an_idle_link_wakes_a_few_times_a_second(make_link, pty, wait_until):
+    link, device = make_link(port=pty.link_path)
+    assert wait_until(lambda: device.connections == 1, timeout=5)
+    turns, start = link.counters.turns, time.monotonic()
+    wait_until(lambda: time.monotonic() - start >= 1.0, timeout=2)     # a window, no condition
+    rate = (link.counters.turns - turns) / (time.monotonic() - start)
+    assert rate < 10, f'{rate:.0f} wake-ups a second on a silent line'
+
+
+def test_a_port_path_pointed_at_another_device_is_noticed_while_silent(make_link, pty,
+                                                                       wait_until):
+    link, device = make_link(port=pty.link_path, frame_delimiter=b'\n', reconnect_period=0.02)
+    assert wait_until(lambda: device.connections == 1, timeout=5)
+    old_master = pty.master
+    pty.plug()                          # a new device behind the path, the old one still open
+    try:
+        assert wait_until(lambda: link.counters.reconnects == 1 and device.connections == 2,
+                          timeout=5), (link.status.report(0.0), link.counters)
+        pty.write(hull.encode(READING))
+        assert wait_until(lambda: len(device.messages) == 1, timeout=5), 'read from the new one'
+    finally:
+        os.close(old_master)
+
+
+def test_polls_on_a_fast_foreign_clock_keep_their_rate(make_link, pty, wait_until):
+    clock = [0.0]                       # a pty: loop:// has no descriptor, its reads block
+    link, device = make_link(port=pty.link_path, poll_period=0.02, poll_clock=lambda: clock[0])
+    assert wait_until(lambda: device.polls == 1, timeout=5)
+    polls = device.polls
+    for _ in range(500):                # 5 s of a clock 10x the wall clock or faster
+        clock[0] += 0.01
+        link.poll_clock_moved()         # what the owner's clock does on each tick
+        time.sleep(0.001)
+    assert wait_until(lambda: device.polls - polls >= 0.8 * 250, timeout=5), \
+        f'{device.polls - polls} polls in 5 s of a 50 Hz schedule'
+    assert device.polls - polls <= 251

@@ -24,6 +24,7 @@ def pty_pair(tmp_path):
 
 def test_loop_url_echoes_and_counts():
     with SerialTransport('loop://', 9600, timeout=0.05) as port:
+        assert port.fileno() is None, 'nothing to wait on: reads wait their timeout'
         port.write(b'$HULC,QRY*00\r\n')
         assert port.read() == b'$HULC,QRY*00\r\n'
         assert port.read() == b'', 'nothing more: a read times out empty'
@@ -35,6 +36,7 @@ def test_loop_url_echoes_and_counts():
 def test_pty_read_returns_what_the_device_wrote(pty_pair):
     master, link, _ = pty_pair
     with SerialTransport(link, 115200, timeout=0.05) as port:
+        assert isinstance(port.fileno(), int)
         os.write(master, b'\x01\x49\x00')
         data = b''
         for _ in range(10):
@@ -97,8 +99,9 @@ def test_symlink_removed_while_open_is_detected(pty_pair):
     port = SerialTransport(link, 115200, timeout=0.02)
     port.open()
     os.unlink(link)
+    assert port.read() == b'', 'a read times out: it does not look at the path'
     with pytest.raises(TransportError, match='disappeared'):
-        port.read()
+        port.check_present()
     port.close()
 
 
