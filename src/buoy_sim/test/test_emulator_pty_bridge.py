@@ -4,6 +4,7 @@ import time
 
 from buoy_drivers.protocols import dynamixel as dxl
 from buoy_drivers.protocols import hull
+from buoy_sim.emulators import pty_bridge
 from buoy_sim.emulators.dynamixel_emulator import DynamixelEmulator
 from buoy_sim.emulators.hull_emulator import HullEmulator
 from buoy_sim.emulators.pty_bridge import PtyBridge
@@ -62,3 +63,16 @@ def test_streaming_and_unplug_fault_with_duration(tmp_path, wait_until):
 def test_missing_directory_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match='directory'):
         PtyBridge(HullEmulator(), str(tmp_path / 'nope' / 'hull')).start()
+
+
+def test_an_idle_bridge_wakes_when_a_fault_ends(tmp_path, wait_until, monkeypatch):
+    monkeypatch.setattr(pty_bridge, 'IDLE_WAIT', 3600.0)    # only what is due wakes it
+    link = tmp_path / 'wing'
+    with PtyBridge(DynamixelEmulator(), str(link)) as bridge:
+        bridge.inject('unplug', duration=0.3)
+        assert wait_until(lambda: not os.path.lexists(link), timeout=5.0)
+        assert wait_until(lambda: os.path.islink(link), timeout=5.0), \
+            'the fault ends: the link is back'
+        with serial.serial_for_url(str(link), baudrate=57600, timeout=0.2) as port:
+            port.write(dxl.encode(dxl.ping(1)))
+            assert read_frames(port, dxl.DynamixelParser(), 1)[0].dxl_id == 1

@@ -50,6 +50,11 @@ class FaultState:
             del self._until[fault]
             del self._value[fault]
 
+    def next_end(self):
+        """Return when the first fault with a duration ends (s), or None if none has one."""
+        ends = [until for until in self._until.values() if until != math.inf]
+        return min(ends) if ends else None
+
     def active(self, fault: str) -> bool:
         """Whether ``fault`` is active."""
         return fault in self._until

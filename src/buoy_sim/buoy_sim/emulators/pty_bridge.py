@@ -3,8 +3,10 @@ Expose an emulator on a pseudo-terminal at a stable path, with unplug and replug
 
 A background thread reads what the host writes to the pty, feeds it to the emulator,
 writes the answers back, and calls ``poll()`` when the emulator's next streamed frame
-is due on the bridge's clock: the monotonic clock, or a simulation clock running ``speed``
-times faster than the wall clock (the bridge divides its waits by ``speed``). ``unplug()``
+is due or a fault's duration ends, on the bridge's clock: the monotonic clock, or a
+simulation clock running ``speed`` times faster than the wall clock (the bridge divides its
+waits by ``speed``). It sleeps in one wait until then, or until the host writes or a call
+(unplug, replug, inject, stop) wakes it. ``unplug()``
 closes the pty and removes the symlink, so an open
 port errors like a pulled USB adapter; ``replug()`` creates a new pty behind the same
 symlink. An emulator whose ``unplug`` fault is active is unplugged the same way until
@@ -16,7 +18,7 @@ import threading
 import time
 import tty
 
-IDLE_WAIT = 0.05        # s, longest sleep between checks when nothing is due
+IDLE_WAIT = 1.0         # s, longest sleep when nothing is due
 READ_SIZE = 4096
 
 
@@ -150,10 +152,11 @@ class PtyBridge:
             self._open()
 
     def _timeout(self) -> float:
-        due = self.emulator.next_due()
-        if due is None or self._master is None:
+        frame = self.emulator.next_due() if self._master is not None else None
+        due = [t for t in (frame, self.emulator.faults.next_end()) if t is not None]
+        if not due:
             return IDLE_WAIT
-        return min(IDLE_WAIT, max(0.0, (due - self.clock()) / self.speed))
+        return min(IDLE_WAIT, max(0.0, (min(due) - self.clock()) / self.speed))
 
     def _run(self) -> None:
         while not self._stopping.is_set():
