@@ -341,7 +341,6 @@ class SerialDriverNode(LifecycleNode):
         elif isinstance(entity, Subscription):
             self.destroy_subscription(entity)
         elif isinstance(entity, Timer):
-            entity.cancel()         # an executor holding the handle does not call it again
             self.destroy_timer(entity)
         else:
             self.destroy_publisher(entity)
