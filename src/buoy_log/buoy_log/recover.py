@@ -15,7 +15,7 @@ from mcap.writer import CompressionType, Writer
 
 from .metadata import bag_dict, dump_record, FileInfo, ROSBAG2_RECORD, write_metadata_file
 from .reader import BagReader, FileScan, iter_file, scan_file, topic_of
-from .writer import LIBRARY
+from .writer import LIBRARY, RESERVE_FILE
 
 
 @dataclass
@@ -83,6 +83,7 @@ def recover_bag(path):
         _, written = _rewrite(file_path)
         report.rewritten[file_path.name] = written
     if Path(path).is_dir() and (report.rewritten or reader.metadata is None or reader.problems):
+        (Path(path) / RESERVE_FILE).unlink(missing_ok=True)   # the dead recorder's room
         write_metadata_file(path, _metadata_of(reader.files))
         report.metadata_written = True
     return report

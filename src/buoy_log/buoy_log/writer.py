@@ -7,23 +7,86 @@ profile `ros2`, one `ros2msg` schema per type, one `cdr` channel per topic with 
 Statistics record and `rosbag2` metadata records (at open and at close, as rosbag2 does).
 Chunks are closed after `chunk_interval_ns` or `chunk_size` bytes and flushed to disk, so a
 crash loses at most the chunk being filled; `recover_bag` makes such a file whole again.
+A file is split off, as rosbag2 does, before the message that finds it at `max_file_size`
+bytes or more than `max_file_duration` after its first message.
+
+A write that fails (disk full, I/O error) is undone to the file's last whole record; the bag
+is then closed there (a `rosbag2` record counting what the file holds, a footer, then
+metadata.yaml) and BagWriteError says so: everything written before it stays readable. The
+room for that ending is held from the start by `.reserve` (RESERVE_BYTES) in the bag
+directory, deleted when the bag closes.
 """
 from dataclasses import dataclass
 import os
 from pathlib import Path
 
+from mcap.data_stream import RecordBuilder
+from mcap.records import DataEnd, Footer, Metadata
 from mcap.writer import CompressionType, Writer
 
 from .metadata import bag_dict, dump_record, FileInfo, ROSBAG2_RECORD, write_metadata_file
 from .qos import dump_profiles
+from .reader import MAGIC, scan_file
 
 LIBRARY = 'buoy_log'
+RESERVE_FILE = '.reserve'
+RESERVE_BYTES = 256 * 1024   # room for the last file's ending and metadata.yaml on a full disk
 COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                'none': CompressionType.NONE}
 
 
 class BagExistsError(FileExistsError):
     """The output bag directory exists already; a bag is never overwritten."""
+
+
+class BagWriteError(OSError):
+    """A write failed (disk full, I/O error): the bag was closed at its last whole record."""
+
+
+class WholeRecordStream:
+    """
+    The file under an mcap Writer: each write lands whole, or is undone and raises.
+
+    The Writer hands over whole records (a chunk, its indexes, a metadata record) in one write,
+    so the file always ends at a record boundary, even when the disk fills up.
+    """
+
+    def __init__(self, path):
+        self.file = open(path, 'xb', buffering=0)
+        self.position = 0
+
+    def write(self, data):
+        """Write all of ``data``; on failure truncate back to where it started and raise."""
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[self.file.write(view):]
+        except OSError:
+            self.truncate(self.position)
+            raise
+        self.position += len(data)
+        return len(data)
+
+    def truncate(self, position):
+        """Cut the file back to ``position`` bytes and continue writing there."""
+        os.ftruncate(self.file.fileno(), position)
+        self.file.seek(position)
+        self.position = position
+
+    def tell(self):
+        """Return the bytes written whole so far."""
+        return self.position
+
+    def flush(self):
+        """Nothing is buffered: every write goes straight to the file."""
+
+    def fileno(self):
+        """Return the file descriptor."""
+        return self.file.fileno()
+
+    def close(self):
+        """Close the file."""
+        self.file.close()
 
 
 @dataclass
@@ -54,18 +117,24 @@ class McapFile:
     def __init__(self, path, options, initial_metadata):
         self.path = Path(path)
         self.options = options
-        self.stream = open(self.path, 'xb')
+        self.stream = WholeRecordStream(self.path)
         self.writer = Writer(self.stream, chunk_size=options.chunk_size,
                              compression=COMPRESSION[options.compression])
-        self.writer.start(profile='ros2', library=LIBRARY)
-        self.writer.add_metadata(ROSBAG2_RECORD,
-                                 {'serialized_metadata': dump_record(initial_metadata)})
+        try:
+            self.writer.start(profile='ros2', library=LIBRARY)
+            self.writer.add_metadata(ROSBAG2_RECORD,
+                                     {'serialized_metadata': dump_record(initial_metadata)})
+        except OSError:
+            self.stream.close()
+            self.path.unlink()
+            raise
         self.add_message = self.writer.add_message
         self.schema_ids = {}
         self.channel_ids = {}
         self.message_count = 0
         self.first_time = self.last_time = 0  # ns, earliest and latest log time written
         self.chunk_started = None     # log time of the first message of the open chunk
+        self.data_end = None          # where the data section ends, once closing began
 
     def add_topic(self, topic, definition):
         """Register the schema (once per type) and the channel of ``topic``."""
@@ -106,13 +175,33 @@ class McapFile:
 
     def close(self, final_metadata):
         """Write the final metadata record, finish and close the file."""
+        self.data_end = self.stream.tell()
         self.writer.add_metadata(ROSBAG2_RECORD,
                                  {'serialized_metadata': dump_record(final_metadata)})
         self.writer.finish()
-        self.stream.flush()
         if self.options.fsync:
             os.fsync(self.stream.fileno())
         self.stream.close()
+
+    def end_after_failure(self, final_metadata):
+        """
+        Close the file after a failed write, at its last whole record, without the Writer.
+
+        The ending is a `rosbag2` record, a data end and a footer without summary (readers then
+        scan the file; `bag recover` adds the index). If even that does not fit, the file is
+        left at its last whole record, as a crash would leave it.
+        """
+        if self.data_end is not None:
+            self.stream.truncate(self.data_end)
+        end = RecordBuilder()
+        Metadata(ROSBAG2_RECORD, {'serialized_metadata': dump_record(final_metadata)}).write(end)
+        DataEnd(0).write(end)
+        Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(end)
+        try:
+            self.stream.write(end.end() + MAGIC)
+            os.fsync(self.stream.fileno())
+        finally:
+            self.stream.close()
 
 
 class BagWriter:
@@ -127,19 +216,37 @@ class BagWriter:
         self.topics = {}         # name -> TopicInfo
         self.definitions = {}    # name -> MessageDefinition
         self.counts = {}         # name -> messages written
+        self.counts_closed = {}  # name -> messages in the closed files
         self.files = []          # FileInfo of closed files
         self.current = None
-        self._open_next_file()
+        self.failure = None      # the OSError that closed the bag early
+        self._guarded(self._reserve)
+        self._guarded(self._open_next_file)
 
     @property
     def name(self):
         """Return the name of the bag (its directory)."""
         return self.directory.name
 
+    @property
+    def closed(self):
+        """Whether the bag takes no more messages: close() was called or a write failed."""
+        return self.current is None
+
     def metadata(self):
         """Return the bag's metadata.yaml content now."""
         files = self.files + ([self.current.info] if self.current else [])
         return bag_dict(list(self.topics.values()), self.counts, files)
+
+    def _reserve(self):
+        """Hold RESERVE_BYTES of the filesystem (written, so really allocated) until close."""
+        with open(self.directory / RESERVE_FILE, 'xb') as reserve:
+            reserve.write(bytes(RESERVE_BYTES))
+            reserve.flush()
+            os.fsync(reserve.fileno())
+
+    def _release_reserve(self):
+        (self.directory / RESERVE_FILE).unlink(missing_ok=True)
 
     def _open_next_file(self):
         path = self.directory / f'{self.name}_{len(self.files)}.mcap'
@@ -147,23 +254,42 @@ class BagWriter:
         for topic in self.topics.values():
             self.current.add_topic(topic, self.definitions[topic.name])
 
+    def _guarded(self, operation, *args):
+        """Run ``operation``; a failed write closes the bag at its last whole record."""
+        try:
+            return operation(*args)
+        except BagWriteError:
+            raise
+        except OSError as error:
+            raise self._failed(error) from error
+
     def add_topic(self, topic, definition):
         """Register a topic (TopicInfo) with its MessageDefinition before writing to it."""
         if topic.name in self.topics:
             raise ValueError(f"topic '{topic.name}' is already in the bag")
+        if self.closed:
+            raise ValueError(f'{self.directory}: the bag is closed')
         if not topic.type_description_hash:
             topic.type_description_hash = definition.type_hash
         self.topics[topic.name] = topic
         self.definitions[topic.name] = definition
         self.counts[topic.name] = 0
-        self.current.add_topic(topic, definition)
+        self._guarded(self.current.add_topic, topic, definition)
 
     def write(self, topic_name, data, log_time, publish_time=None):
         """Append one serialized message; times in ns. Splits and closes chunks as configured."""
-        options = self.options
+        try:
+            self._write(topic_name, data, log_time, publish_time)
+        except BagWriteError:
+            raise
+        except OSError as error:
+            raise self._failed(error) from error
+
+    def _write(self, topic_name, data, log_time, publish_time):
         current = self.current
-        if options.max_file_duration and current.message_count and \
-                log_time - current.first_time >= options.max_file_duration:
+        if current is None:
+            raise ValueError(f'{self.directory}: the bag is closed')
+        if current.message_count and self._should_split(current, log_time):
             self.split()
             current = self.current
         try:
@@ -175,24 +301,36 @@ class BagWriter:
         self.counts[topic_name] += 1
         if current.chunk_started is None:
             current.chunk_started = log_time
-        elif log_time - current.chunk_started >= options.chunk_interval:
+        elif log_time - current.chunk_started >= self.options.chunk_interval:
             self.flush()
-        if options.max_file_size and current.size() >= options.max_file_size:
-            self.split()
+
+    def _should_split(self, current, log_time):
+        """rosbag2's rule: the file reached max_file_size, or outlasted max_file_duration."""
+        options = self.options
+        return bool((options.max_file_size and current.size() >= options.max_file_size) or
+                    (options.max_file_duration and
+                     log_time - current.first_time > options.max_file_duration))
 
     def flush(self):
         """Close the open chunk now (a timer calls this so that an idle bag is on disk too)."""
-        if self.current.chunk_started is None:
+        if self.current is None or self.current.chunk_started is None:
             return
-        self.current.flush()
+        self._guarded(self.current.flush)
         self.current.chunk_started = None
 
     def split(self):
         """Close the current file and continue in the next one."""
+        self._guarded(self._split)
+
+    def _split(self):
+        self._close_current()
+        self._open_next_file()
+
+    def _close_current(self):
         self.current.close(self.metadata())
         self.files.append(self.current.info)
+        self.counts_closed = dict(self.counts)
         self.current = None
-        self._open_next_file()
 
     def close(self):
         """
@@ -203,9 +341,44 @@ class BagWriter:
         """
         if self.current is None:
             return self.metadata()
-        self.current.close(self.metadata())
-        self.files.append(self.current.info)
-        self.current = None
-        metadata = self.metadata()
-        write_metadata_file(self.directory, metadata)
-        return metadata
+        self._guarded(self._close)
+        return self.metadata()
+
+    def _close(self):
+        self._close_current()
+        self._release_reserve()
+        write_metadata_file(self.directory, self.metadata())
+
+    def _failed(self, error):
+        """
+        Close the bag after the failed write ``error``; return the BagWriteError to raise.
+
+        What the files hold is what metadata.yaml then counts.
+        """
+        self.failure = error
+        self._release_reserve()
+        current, self.current = self.current, None
+        self.counts = dict(self.counts_closed)
+        if current is not None:
+            scan = scan_file(current.path)
+            for channel_id, count in scan.counts.items():
+                topic = scan.channels[channel_id].topic
+                self.counts[topic] = self.counts.get(topic, 0) + count
+            first = scan.first_time or 0
+            held = FileInfo(current.path.name, first, (scan.last_time or first) - first,
+                            sum(scan.counts.values()))
+            try:
+                current.end_after_failure(bag_dict(list(self.topics.values()), self.counts,
+                                                   self.files + [held]))
+            except OSError:
+                pass      # left at its last whole record: every chunk in it reads
+            self.files.append(held)
+        for name in self.topics:
+            self.counts.setdefault(name, 0)
+        try:
+            write_metadata_file(self.directory, self.metadata())
+        except OSError:
+            pass          # no room even for metadata.yaml: `bag recover` writes it
+        return BagWriteError(error.errno, f'{self.directory}: writing failed '
+                             f'({error.strerror or error}); the bag is closed after its last '
+                             'whole chunk')

@@ -4,6 +4,7 @@ Fixtures of the buoy_log tests: real messages serialized by rclpy, real bags on 
 The repository conftest isolates DDS (domain, loopback, log directory) and starts processes.
 """
 import math
+import subprocess
 
 from buoy_log.interfaces import DefinitionStore
 from buoy_log.metadata import TopicInfo
@@ -79,3 +80,33 @@ def mission_bag(tmp_path):
     """Return a whole bag of a synthetic mission and what was written to it."""
     path = tmp_path / 'mission'
     return path, write_bag(path, mission_messages())
+
+
+@pytest.fixture
+def small_filesystem(tmp_path):
+    """
+    Return mount(size='4m'): a tmpfs of its own, mounted for the test and unmounted after.
+
+    Mounting needs root (CAP_SYS_ADMIN): elsewhere the test is skipped and says why.
+    """
+    mounted = []
+
+    def mount(size='4m'):
+        point = tmp_path / f'fs{len(mounted)}'
+        point.mkdir()
+        try:
+            result = subprocess.run(['mount', '-t', 'tmpfs', '-o', f'size={size}', 'tmpfs',
+                                     str(point)], capture_output=True, text=True)
+        except FileNotFoundError:
+            pytest.skip('no mount command here')
+        if result.returncode != 0:
+            pytest.skip(f'cannot mount a tmpfs here: {result.stderr.strip() or result.returncode}')
+        mounted.append(point)
+        return point
+
+    try:
+        yield mount
+    finally:
+        for point in mounted:
+            if subprocess.run(['umount', str(point)], capture_output=True).returncode != 0:
+                subprocess.run(['umount', '-l', str(point)], capture_output=True)
