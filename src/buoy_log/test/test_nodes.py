@@ -6,12 +6,12 @@ import time
 
 from buoy_log.bag_cli import main as bag
 from buoy_log.metadata import read_metadata_file
-from buoy_log.reader import scan_file
+from buoy_log.reader import BagReader, scan_file
 from buoy_msgs.msg import PlantState
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from mcap.reader import make_reader
 import pytest
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
@@ -221,6 +221,74 @@ def test_sigkill_loses_at_most_the_open_chunk_and_recover_restores(
     assert bag(['info', str(output)]) == 0
     assert read_metadata_file(output).message_count == len(messages)
     assert stored_rosbag2_counts(output / 'killed_0.mcap') == [{'/plant/state': len(messages)}]
+
+
+@pytest.mark.parametrize('ending', ['guard', 'disk_full'])
+def test_a_disk_that_fills_up_mid_recording_keeps_every_message_before_it(
+        small_filesystem, processes, python, ros_node, wait_until, ending):
+    """
+    A 4 MiB filesystem of its own fills up while the recorder writes to it.
+
+    With the guard, the oldest run is deleted first, then the bag is closed under
+    min_free_space; without it (0), the write that finds the disk full ends it the same way.
+    """
+    runs = small_filesystem('4m') / 'runs'
+    old_run = runs / '20260101-000000'
+    old_run.mkdir(parents=True)
+    (old_run / 'data').write_bytes(bytes(512 * 1024))
+    output = runs / '20261222-120000' / 'bag'
+    output.parent.mkdir()
+    guard = (['min_free_space:=1000000', 'delete_oldest_runs:=true'] if ending == 'guard'
+             else ['min_free_space:=0'])
+    events, errors, written = [], [], {}
+    ros_node.create_subscription(
+        DiagnosticStatus, '/recorder/events', events.append,
+        QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    ros_node.create_subscription(DiagnosticArray, '/diagnostics', lambda array: errors.extend(
+        s for s in array.status if s.name == 'recorder' and s.level == DiagnosticStatus.ERROR),
+        10)
+    ros_node.create_subscription(DiagnosticArray, '/recorder/counts', lambda array: [
+        written.__setitem__(s.name, int(next(v.value for v in s.values if v.key == 'written')))
+        for s in array.status], 10)
+    chatter = ros_node.create_publisher(String, 'chatter', RELIABLE)
+    recorder = start_recorder(processes, python, output, 'topics:=[/chatter]',
+                              'chunk_interval:=0.1', 'chunk_size:=65536',
+                              'max_bag_size:=524288', 'compression:=none',
+                              'disk_check_period:=0.1', *guard)
+    assert wait_until(chatter.get_subscription_count, timeout=15, spin=ros_node), \
+        processes.output(recorder)
+
+    def stopped():
+        return any(e.level == DiagnosticStatus.ERROR for e in events)
+    deadline, sent = time.monotonic() + 60, 0
+    while not stopped() and time.monotonic() < deadline:
+        chatter.publish(String(data=f'{sent} {os.urandom(1000).hex()}'))
+        sent += 1
+        ros_node.executor.spin_once(timeout_sec=0.002)
+    assert stopped(), f'{sent} messages sent, no stop event:\n{processes.output(recorder)}'
+    # The node goes on: it reports the error, lets go of its subscriptions, counts on.
+    assert wait_until(lambda: errors and not chatter.get_subscription_count(), timeout=15,
+                      spin=ros_node), processes.output(recorder)
+    written.clear()
+    assert wait_until(lambda: '/chatter' in written, timeout=15, spin=ros_node)
+    assert recorder.poll() is None
+    stop = next(e for e in events if e.level == DiagnosticStatus.ERROR)
+    if ending == 'guard':
+        assert 'under min_free_space' in stop.message, stop.message
+        assert any('deleted the oldest run' in e.message for e in events), events
+        assert not old_run.exists() and output.is_dir()
+    else:
+        assert 'No space left' in stop.message, stop.message
+    assert 'recording stopped' in errors[0].message
+    assert processes.stop(recorder) == 0, processes.output(recorder)
+    with AnyReader([output]) as reader:
+        numbers = [int(reader.deserialize(raw, connection.msgtype).data.split()[0])
+                   for connection, _, raw in reader.messages()]
+    assert numbers == list(range(len(numbers))) and len(numbers) == written['/chatter'] > 300
+    ours = BagReader(output)
+    assert sum(1 for _ in ours.messages()) == len(numbers) and ours.problems == []
+    assert len(read_metadata_file(output).files) > 2
+    assert bag(['info', str(output)]) == 0
 
 
 def test_recorder_refuses_to_overwrite(tmp_path, processes, python):
