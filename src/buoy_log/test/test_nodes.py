@@ -281,6 +281,8 @@ def test_a_disk_that_fills_up_mid_recording_keeps_every_message_before_it(
         assert 'No space left' in stop.message, stop.message
     assert 'recording stopped' in errors[0].message
     assert processes.stop(recorder) == 0, processes.output(recorder)
+    assert '[ERROR]' in processes.output(recorder) and 'recording stopped' in processes.output(
+        recorder)
     with AnyReader([output]) as reader:
         numbers = [int(reader.deserialize(raw, connection.msgtype).data.split()[0])
                    for connection, _, raw in reader.messages()]
