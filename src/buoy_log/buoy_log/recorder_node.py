@@ -90,6 +90,7 @@ class RecorderNode(Node):
             compression=value['compression'])
         self.store = DefinitionStore()
         self.writer = BagWriter(output, options)
+        self.writer.on_split = self.on_split
         self.counts = {}
         self.before_clock = []        # (topic, data, publish time, counts) held until a /clock
         self.recorded = {}
@@ -202,6 +203,12 @@ class RecorderNode(Node):
             self.writer.flush()
         except BagWriteError as error:
             self.stop_recording(str(error))
+
+    def on_split(self, closed, opened):
+        """Say on ~/events that a file was closed and the next one opened (rosbag2's split)."""
+        self.publish_event(diagnostics.OK, f'closed {closed.path} ({closed.message_count} '
+                           f'messages), continuing in {opened.name}',
+                           (('closed_file', closed.path), ('opened_file', opened.name)))
 
     def check_disk(self):
         """Stop recording when free space is under min_free_space (after retention, if asked)."""

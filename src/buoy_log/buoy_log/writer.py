@@ -220,6 +220,7 @@ class BagWriter:
         self.files = []          # FileInfo of closed files
         self.current = None
         self.failure = None      # the OSError that closed the bag early
+        self.on_split = None     # called with (closed FileInfo, next file's path) at a split
         self._guarded(self._reserve)
         self._guarded(self._open_next_file)
 
@@ -325,6 +326,8 @@ class BagWriter:
     def _split(self):
         self._close_current()
         self._open_next_file()
+        if self.on_split is not None:
+            self.on_split(self.files[-1], self.current.path)
 
     def _close_current(self):
         self.current.close(self.metadata())

@@ -280,6 +280,8 @@ def test_a_disk_that_fills_up_mid_recording_keeps_every_message_before_it(
     else:
         assert 'No space left' in stop.message, stop.message
     assert 'recording stopped' in errors[0].message
+    splits = [e for e in events if e.level == DiagnosticStatus.OK]
+    assert splits and splits[0].message.startswith('closed bag_0.mcap'), events
     assert processes.stop(recorder) == 0, processes.output(recorder)
     assert '[ERROR]' in processes.output(recorder) and 'recording stopped' in processes.output(
         recorder)
