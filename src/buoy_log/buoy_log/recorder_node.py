@@ -21,6 +21,7 @@ nothing more is written. The node keeps running: /diagnostics says ERROR and why
 import time
 
 from buoy_runtime import diagnostics, node
+from buoy_runtime.entities import LeanEntities, with_message_info
 from buoy_runtime.parameters import declare, flag, floating, integer, text, text_list
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.clock import Clock, ClockType
@@ -73,7 +74,7 @@ PARAMETERS = (   # all read-only: they are read once, at start-up
 )
 
 
-class RecorderNode(Node):
+class RecorderNode(LeanEntities, Node):
     """Records matching topics into one bag until shut down."""
 
     def __init__(self):
@@ -185,7 +186,7 @@ class RecorderNode(Node):
                 self.stop_recording(str(error))
 
         subscription = self.recorded[name] = self.create_subscription(
-            message_type, name, on_message,
+            message_type, name, with_message_info(on_message),
             to_rclpy(QosProfile(depth=self.queue_depth, reliability=reliability,
                                 durability=durability)), raw=True)
         self.get_logger().info(f'recording {name} [{type_name}] ({reliability}, {durability})')
