@@ -189,3 +189,112 @@ def test_on_a_system_ros_the_nodes_start_with_the_environments_python(tmp_path):
     sweep = workspace / 'install/buoy_sim/lib/buoy_sim/sweep'
     result = buoy('shell', '--', str(sweep), '--help', env=env)
     assert result.returncode == 0 and 'usage:' in result.stdout, result.stderr
+
+
+def python_lacking(directory, *what):
+    """
+    Return the environment of a ``python3`` that lacks ``what``: 'venv' and/or 'headers'.
+
+    A module directory put first on PYTHONPATH shadows ``ensurepip`` with one that cannot be
+    imported, and its ``sitecustomize`` points ``sysconfig``'s include directory at an empty
+    one (a Python without its -dev package has no Python.h there).
+    """
+    directory.mkdir()
+    if 'venv' in what:
+        (directory / 'ensurepip.py').write_text("raise ImportError('no ensurepip here')\n")
+    if 'headers' in what:
+        (directory / 'include').mkdir()
+        (directory / 'sitecustomize.py').write_text(
+            'import sysconfig\n'
+            'get_path = sysconfig.get_path\n'
+            'sysconfig.get_path = lambda name, *args, **kwargs: (\n'
+            f"    {str(directory / 'include')!r} if name == 'include'\n"
+            '    else get_path(name, *args, **kwargs))\n')
+    return {'PYTHONPATH': str(directory)}
+
+
+def recording_apt_get(directory, log):
+    """
+    Return a PATH directory whose ``apt-get`` appends its arguments to ``log``.
+
+    ``update`` succeeds, ``install`` fails (the test stops there, before any environment).
+    """
+    return fake_script(directory, 'apt-get', f'echo "$*" >>{log}\n[ "$1" = update ]')
+
+
+def fake_script(directory, name, body):
+    directory.mkdir(exist_ok=True)
+    path = directory / name
+    path.write_text(f'#!/bin/sh\n{body}\n')
+    path.chmod(0o755)
+    return str(directory)
+
+
+MISSING = [
+    (('venv',), 'python3-venv'),
+    (('headers',), 'python3-dev'),
+    (('venv', 'headers'), 'python3-venv python3-dev'),
+]
+
+
+@WHEELS_ONLY
+@pytest.mark.parametrize('lacking, packages', MISSING)
+def test_as_root_the_first_run_installs_what_is_missing_with_apt_get(tmp_path, lacking, packages):
+    log = tmp_path / 'apt-get.log'
+    env = python_lacking(tmp_path / 'python', *lacking)
+    env['PATH'] = f"{recording_apt_get(tmp_path / 'bin', log)}:{os.environ['PATH']}"
+    env['BUOY_VENV'] = str(tmp_path / 'venv')   # a first run: no environment yet
+    if os.getuid() != 0:
+        fake_script(tmp_path / 'bin', 'id', 'echo 0')
+    result = buoy('shell', '--', 'true', env=env)
+    assert result.returncode != 0
+    assert log.read_text().splitlines() == ['update -qq', f'install -y -qq {packages}']
+    assert f'installing the Debian packages the first run needs: {packages}' in result.stderr
+    assert f'apt-get install {packages} failed' in result.stderr
+    assert not (tmp_path / 'venv').exists()
+
+
+@WHEELS_ONLY
+@pytest.mark.parametrize('lacking, packages', MISSING)
+def test_not_root_the_first_run_names_the_one_command_to_install_it(tmp_path, lacking, packages):
+    log = tmp_path / 'apt-get.log'
+    env = python_lacking(tmp_path / 'python', *lacking)
+    recording_apt_get(tmp_path / 'bin', log)
+    env['PATH'] = f"{fake_script(tmp_path / 'bin', 'id', 'echo 1000')}:{os.environ['PATH']}"
+    env['BUOY_VENV'] = str(tmp_path / 'venv')
+    result = buoy('shell', '--', 'true', env=env)
+    assert result.returncode != 0
+    assert result.stderr.strip().endswith(
+        f'missing: {packages}. Install them with: sudo apt-get install -y {packages}')
+    assert not log.exists() and not (tmp_path / 'venv').exists()
+
+
+def test_with_nothing_missing_apt_get_is_not_run(tmp_path):
+    log = tmp_path / 'apt-get.log'
+    env = {'PATH': f"{recording_apt_get(tmp_path / 'bin', log)}:{os.environ['PATH']}"}
+    result = buoy('shell', '--', 'true', env=env)
+    assert result.returncode == 0, result.stderr
+    assert not log.exists()
+
+
+@pytest.mark.slow
+def test_a_build_without_python_headers_says_so_and_where_the_log_is(tmp_path):
+    package = tmp_path / 'ws/src/no_headers'
+    package.mkdir(parents=True)
+    (package / 'package.xml').write_text(
+        '<package format="3"><name>no_headers</name><version>0.0.0</version>'
+        '<description>d</description><maintainer email="m@example.com">m</maintainer>'
+        '<license>Apache-2.0</license><export><build_type>cmake</build_type></export>'
+        '</package>\n')
+    # What buoy_msgs' interface generation meets where Python.h is missing.
+    (package / 'CMakeLists.txt').write_text(
+        'cmake_minimum_required(VERSION 3.14)\n'
+        'project(no_headers NONE)\n'
+        'set(Python3_INCLUDE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/no-headers" CACHE PATH "")\n'
+        'find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)\n')
+    result = buoy('build', env={'BUOY_WS': str(tmp_path / 'ws')})
+    assert result.returncode != 0
+    assert 'Could NOT find Python3 (missing: Development.Module)' in result.stderr
+    assert 'CMake found no Python headers (Python.h)' in result.stderr
+    assert 'sudo apt-get install -y python3-dev' in result.stderr
+    assert f"colcon build failed (full log: {tmp_path / 'ws/log/buoy-build.txt'})" in result.stderr
