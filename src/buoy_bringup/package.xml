@@ -12,6 +12,7 @@
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_aggregator</exec_depend>  <!-- started by launch/graph.launch.py -->
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>buoy_msgs</exec_depend>
   <exec_depend>buoy_runtime</exec_depend>
