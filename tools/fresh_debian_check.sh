@@ -6,7 +6,7 @@
 #
 #   sudo tools/fresh_debian_check.sh [--keep] [DIR]
 #
-# DIR (default: a new directory under /var/tmp) is the root; it is removed afterwards unless
+# DIR (new or empty; default: a new directory under /var/tmp) is the root; it is removed afterwards unless
 # --keep. Needs root, debootstrap (apt-get install debootstrap), Debian's mirror and PyPI:
 # about 2 GB and 20 to 30 minutes on two cores. The host's CA bundle is copied in, so a network
 # that inspects TLS with its own certificate authority works as on the host. Exit status:
@@ -22,6 +22,7 @@ keep=false
 [ "$(id -u)" = 0 ] || die "run it as root (debootstrap and chroot need it)"
 command -v debootstrap >/dev/null || die "debootstrap not found: apt-get install debootstrap"
 root=${1:-$(mktemp -d /var/tmp/buoy-fresh-debian-XXXXXX)}
+[ ! -e "$root" ] || [ -z "$(ls -A "$root")" ] || die "$root is not empty: give a new or an empty directory"
 
 mounted=()
 cleanup() {
