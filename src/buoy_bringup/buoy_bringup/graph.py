@@ -23,6 +23,8 @@ start the same processes with the same parameters. Format::
         required: false           # the whole graph stops when this node exits
         respawn: false            # restart this node when it exits...
         respawn_delay: 1.0        # ...after this many seconds
+        enabled: true             # false: checked, not started; a string may say so, e.g.
+                                  # $(env BUOY_FOXGLOVE false) (true or false after substitution)
 
 Strings may use ``$(find-pkg-share PKG)`` and ``$(env NAME [DEFAULT])``, as in launch files.
 This module imports no rclpy.
@@ -51,6 +53,7 @@ NODE_FIELDS = {
     'required',
     'respawn',
     'respawn_delay',
+    'enabled',
 }
 
 
@@ -147,7 +150,8 @@ def parse_graph(document, path: pathlib.Path) -> Graph:
                 f'the name {spec.full_name} is used twice'
             )
         seen[spec.full_name] = spec
-    return Graph(path, str(document.get('description', '')), grace, tuple(specs))
+    enabled = tuple(spec for spec, entry in zip(specs, nodes) if _enabled(entry, where))
+    return Graph(path, str(document.get('description', '')), grace, enabled)
 
 
 def _parse_node(entry, index, graph_namespace, graph_sim_time, where) -> NodeSpec:
@@ -245,6 +249,16 @@ def substitute(text: str, at: str, field: str) -> str:
             )
         return default.strip()
     return SUBSTITUTION.sub(replace, text)
+
+
+def _enabled(entry, where):
+    """Return a node's ``enabled`` field: true, false, or a string that is one after substitution."""
+    at = f"{where}: node '{entry['name']}'"
+    value = entry.get('enabled', True)
+    if isinstance(value, str):
+        text = substitute(value, at, 'enabled').strip()
+        value = {'true': True, 'false': False}.get(text.lower(), text)
+    return _bool(value, at, 'enabled')
 
 
 def _no_unknown_fields(mapping, known, at):

@@ -59,6 +59,8 @@ def test_a_valid_graph_resolves_substitutions(tmp_path, monkeypatch):
     (node(parameters=[{'port': '$(env BUOY_SURELY_UNSET_VARIABLE)'}]), 'parameters'),
     (node(colour='red'), 'colour'),
     (node(namespace='bad name'), 'namespace'),
+    (node(enabled='$(env BUOY_SURELY_UNSET_VARIABLE)'), 'enabled'),
+    (node(enabled='maybe'), 'enabled'),
 ])
 def test_a_malformed_node_names_file_node_and_field(tmp_path, bad_node, field):
     path = write(tmp_path, {'nodes': [node(name='ok_node'), bad_node]})
@@ -68,6 +70,17 @@ def test_a_malformed_node_names_file_node_and_field(tmp_path, bad_node, field):
     assert str(path) in message
     assert f"'{field}'" in message
     assert f"node '{bad_node['name']}'" in message
+
+
+def test_a_node_enabled_false_is_checked_but_not_started(tmp_path, monkeypatch):
+    document = {'nodes': [node(), node(name='bridge', enabled='$(env BUOY_TEST_BRIDGE false)')]}
+    path = write(tmp_path, document)
+    assert [spec.name for spec in load_graph(str(path)).nodes] == ['depth_driver']
+    monkeypatch.setenv('BUOY_TEST_BRIDGE', 'true')
+    assert [spec.name for spec in load_graph(str(path)).nodes] == ['depth_driver', 'bridge']
+    document['nodes'][1].update(enabled=False, parameters=['no/such/file.yaml'])
+    with pytest.raises(GraphError, match="node 'bridge': field 'parameters'"):
+        load_graph(str(write(tmp_path, document)))
 
 
 def test_graph_level_errors(tmp_path):
