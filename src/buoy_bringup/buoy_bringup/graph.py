@@ -252,7 +252,7 @@ def substitute(text: str, at: str, field: str) -> str:
 
 
 def _enabled(entry, where):
-    """Return a node's ``enabled`` field: true, false, or a string that is one after substitution."""
+    """Return a node's ``enabled``: true, false, or a string that is one after substitution."""
     at = f"{where}: node '{entry['name']}'"
     value = entry.get('enabled', True)
     if isinstance(value, str):
