@@ -14,9 +14,11 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
 WORKDIR /buoy
 # The dependencies first (this layer is rebuilt only when a package changes). Ubuntu 24.04's
 # pip refuses to install into the system Python (PEP 668) unless told to: rosdep's pip keys
-# (mcap-ros2-support, rosbags) need it.
+# (mcap-ros2-support, rosbags) need it. rosdep/buoy.yaml defines the keys rosdistro lacks.
 COPY src /buoy/src
+COPY rosdep /buoy/rosdep
 RUN apt-get update \
+    && echo "yaml file:///buoy/rosdep/buoy.yaml" > /etc/ros/rosdep/sources.list.d/50-buoy.list \
     && rosdep update --rosdistro "$ROS_DISTRO" \
     && PIP_BREAK_SYSTEM_PACKAGES=1 rosdep install -y --rosdistro "$ROS_DISTRO" \
         --from-paths src --ignore-src \

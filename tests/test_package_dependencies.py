@@ -4,7 +4,9 @@ Every package declares, in its package.xml, a rosdep key for everything its Pyth
 `rosdep install --from-paths src --ignore-src` installs what package.xml names and nothing
 else, so an undeclared import is a node that fails on a fresh system install. Each module is
 mapped to the rosdep key that provides it: every key of ``PYTHON_KEYS`` exists in ros/rosdistro
-(``rosdep/python.yaml``), and a ROS package is its own key. The code needs its keys as
+(``rosdep/python.yaml``) or, where rosdistro has none, in this repository's rosdep source
+``rosdep/buoy.yaml`` (whose pip packages must be pinned in requirements/python.txt), and a ROS
+package is its own key. The code needs its keys as
 exec dependencies; a package's own tests (``src/PKG/test``) may use test dependencies too, and
 also count the ROS packages they start by module path (``'-m', 'pkg.module'``). A test that
 needs a package which depends on this one would make a cycle colcon refuses: it lives in
@@ -17,6 +19,7 @@ import sys
 import xml.etree.ElementTree as ElementTree
 
 import pytest
+import yaml
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 PACKAGES = sorted(path.parent for path in REPO.glob('src/*/package.xml'))
@@ -25,6 +28,7 @@ WORKSPACE_PACKAGES = {path.name for path in PACKAGES}
 # Python module -> rosdep key (rosdistro's rosdep/python.yaml).
 PYTHON_KEYS = {
     'control': 'python-control-pip',  # a pip key
+    'foxglove': 'python3-foxglove-sdk-pip',  # a pip key of rosdep/buoy.yaml (not in rosdistro)
     'hypothesis': 'python3-hypothesis',
     'matplotlib': 'python3-matplotlib',
     'mcap': 'mcap-ros2-support',        # a pip key; mcap-ros2-support requires mcap
@@ -36,8 +40,12 @@ PYTHON_KEYS = {
     'scipy': 'python3-scipy',
     'serial': 'python3-serial',
     'tqdm': 'python3-tqdm',
+    'websockets': 'python3-websockets',
     'yaml': 'python3-yaml',
 }
+
+# Keys rosdistro lacks, defined by the repository's own rosdep source.
+OWN_KEYS = yaml.safe_load((REPO / 'rosdep/buoy.yaml').read_text())
 
 # ROS 2 Jazzy packages imported as Python modules of the same name (each is its own key).
 ROS_PACKAGES = {
@@ -134,6 +142,16 @@ def test_every_declared_python_key_is_a_known_rosdep_key(package):
                    or key in PYTHON_KEYS.values()}
     unknown = python_keys - set(PYTHON_KEYS.values())
     assert not unknown, f'{package.name}: keys not in the table of rosdistro keys: {unknown}'
+
+
+def test_the_repository_rosdep_keys_install_pinned_pip_packages():
+    pinned = {line.split('==')[0].lower() for line in
+              (REPO / 'requirements/python.txt').read_text().splitlines() if '==' in line}
+    assert set(OWN_KEYS) <= set(PYTHON_KEYS.values())
+    for key, platforms in OWN_KEYS.items():
+        for platform, rule in platforms.items():
+            packages = {name.lower() for name in rule['pip']['packages']}
+            assert packages <= pinned, f'{key} ({platform}): {packages - pinned} not pinned'
 
 
 def test_the_check_sees_an_undeclared_import_and_module_path(tmp_path):

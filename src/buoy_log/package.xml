@@ -20,10 +20,13 @@
   <exec_depend>python3-numpy</exec_depend>
   <!-- a pip key: mcap-ros2-support requires mcap, which brings zstandard and lz4 -->
   <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- a pip key of this repository's rosdep source (rosdep/buoy.yaml): rosdistro has none -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>python3-rosbags-pip</test_depend>
+  <test_depend>python3-websockets</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
 

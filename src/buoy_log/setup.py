@@ -24,6 +24,7 @@ setup(
             'recorder = buoy_log.recorder_node:main',
             'player = buoy_log.player_node:main',
             'bag = buoy_log.bag_cli:main',
+            'foxglove_bridge = buoy_log.foxglove_bridge:main',
         ],
     },
 )
