@@ -70,3 +70,12 @@ nodes:
     parameters:
       - $(find-pkg-share buoy_bringup)/config/hil.yaml
       - {output: $(env BUOY_BAG )}
+  - name: foxglove_bridge
+    package: buoy_log
+    executable: foxglove_bridge
+    # Opt-in: BUOY_FOXGLOVE=true starts it (live topics for Foxglove, ws://127.0.0.1:8765);
+    # BUOY_FOXGLOVE_ADDRESS=0.0.0.0 opens it to the network (docs/network.md).
+    enabled: $(env BUOY_FOXGLOVE false)
+    respawn: true
+    parameters:
+      - {address: $(env BUOY_FOXGLOVE_ADDRESS 127.0.0.1)}

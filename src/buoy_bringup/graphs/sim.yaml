@@ -72,3 +72,12 @@ nodes:
       - $(find-pkg-share buoy_bringup)/config/sim.yaml
       # BUOY_BAG names the bag directory; unset: rosbag2_<date>-<time> in the working directory.
       - {output: $(env BUOY_BAG )}
+  - name: foxglove_bridge
+    package: buoy_log
+    executable: foxglove_bridge
+    # Opt-in: BUOY_FOXGLOVE=true starts it (live topics for Foxglove, ws://127.0.0.1:8765);
+    # BUOY_FOXGLOVE_ADDRESS=0.0.0.0 opens it to the network (docs/network.md).
+    enabled: $(env BUOY_FOXGLOVE false)
+    respawn: true
+    parameters:
+      - {address: $(env BUOY_FOXGLOVE_ADDRESS 127.0.0.1)}

@@ -1,7 +1,8 @@
 description: >
   The buoy on the vehicle: the five drivers on the real serial ports (udev names
   /dev/buoy/<device>, or BUOY_<DEVICE>_PORT), the mission node, the safety supervisor in
-  front of the drivers, and the recorder writing every topic to a bag.
+  front of the drivers, and the recorder writing every topic to a bag; with
+  BUOY_FOXGLOVE=true also the Foxglove bridge (the topics live on ws://127.0.0.1:8765).
   Wall-clock time: there is no plant and no /clock.
 grace_period: 5.0
 use_sim_time: false
@@ -61,3 +62,12 @@ nodes:
       - $(find-pkg-share buoy_bringup)/config/vehicle.yaml
       # BUOY_BAG names the bag directory; unset: rosbag2_<date>-<time> in the working directory.
       - {output: $(env BUOY_BAG )}
+  - name: foxglove_bridge
+    package: buoy_log
+    executable: foxglove_bridge
+    # Opt-in: BUOY_FOXGLOVE=true starts it (live topics for Foxglove, ws://127.0.0.1:8765);
+    # BUOY_FOXGLOVE_ADDRESS=0.0.0.0 opens it to the network (docs/network.md).
+    enabled: $(env BUOY_FOXGLOVE false)
+    respawn: true
+    parameters:
+      - {address: $(env BUOY_FOXGLOVE_ADDRESS 127.0.0.1)}
