@@ -6,11 +6,10 @@ else, so an undeclared import is a node that fails on a fresh system install. Ea
 mapped to the rosdep key that provides it: every key of ``PYTHON_KEYS`` exists in ros/rosdistro
 (``rosdep/python.yaml``) or, where rosdistro has none, in this repository's rosdep source
 ``rosdep/buoy.yaml`` (whose pip packages must be pinned in requirements/python.txt), and a ROS
-package is its own key. The code needs its keys as
-exec dependencies; a package's own tests (``src/PKG/test``) may use test dependencies too, and
-also count the ROS packages they start by module path (``'-m', 'pkg.module'``). A test that
-needs a package which depends on this one would make a cycle colcon refuses: it lives in
-``tests/``.
+package is its own key. The code needs its keys as exec dependencies; a package's own tests
+(``src/PKG/test``) may use test dependencies too, and also count the ROS packages they start by
+module path (``'-m', 'pkg.module'``). A test that needs a package which depends on this one
+would make a cycle colcon refuses: it lives in ``tests/``.
 """
 import ast
 import os
@@ -25,7 +24,7 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 PACKAGES = sorted(path.parent for path in REPO.glob('src/*/package.xml'))
 WORKSPACE_PACKAGES = {path.name for path in PACKAGES}
 
-# Python module -> rosdep key (rosdistro's rosdep/python.yaml).
+# Python module -> rosdep key (rosdistro's rosdep/python.yaml, or rosdep/buoy.yaml).
 PYTHON_KEYS = {
     'control': 'python-control-pip',  # a pip key
     'foxglove': 'python3-foxglove-sdk-pip',  # a pip key of rosdep/buoy.yaml (not in rosdistro)
