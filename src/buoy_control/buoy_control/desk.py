@@ -75,6 +75,7 @@ def fly(mission, plan, t_end, plant=None, on_step=None, control_period=0.1):
     sensors = Sensors()
     machine = MissionMachine(sensors)
     supervisor = SafetySupervisor(SafetyLimits.from_mission(mission))
+    supervisor.set_limits(supervisor.limits)    # the mission's plan
     run = DeskRun(machine=machine, supervisor=supervisor)
     machine.start(mission, plan)
     now, next_control = 0.0, 0.0

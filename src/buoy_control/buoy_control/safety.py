@@ -1,13 +1,17 @@
 """
 The safety supervisor's logic: causes, the abort latch and the emergency command (no ROS).
 
-The supervisor watches the sensors and the mission node's heartbeat on its own. While
-armed (a mission is past its self-test), any cause latches an abort: the emergency ascent
-(ballast at its lightest, wings to Argo mode) with the first cause's reason. Nothing but
-:meth:`SafetySupervisor.reset` leaves the latch, and only once no sensor cause is active.
+The supervisor watches the sensors and the mission node's heartbeat on its own. It arms
+once a mission is past its self-test and its plan (``mission/plan``) has arrived, and takes
+that plan's limits and the mission's start (from the heartbeat's ``mission_elapsed``); it
+disarms when the mission ends (COMPLETE, or IDLE after a reset). While armed, any cause
+latches an abort: the emergency ascent (ballast at its lightest, wings to Argo mode) with
+the first cause's reason. Nothing but :meth:`SafetySupervisor.reset` leaves the latch, and
+only once no blocking cause holds and the mission is no longer flying.
 """
 from collections import deque
 from dataclasses import dataclass, field
+import math
 
 from .machine import Command
 from .phases import ACTIVE_PHASES, MOVING_PHASES, Phase
@@ -27,14 +31,22 @@ COMMANDED = 'commanded'
 MISSION_ABORT = 'mission_abort'
 CAUSES = (OVER_DEPTH, PHASE_OVERTIME, MISSION_OVERTIME, STUCK, STALLED, LEAK, HULL_PRESSURE,
           STALE, FROZEN, ACTUATOR_FAULT, HEARTBEAT_LOST, COMMANDED, MISSION_ABORT)
-# Causes that must have cleared before a reset: the hardware is still unsafe while they hold.
-BLOCKING_CAUSES = frozenset({OVER_DEPTH, LEAK, HULL_PRESSURE, STALE, FROZEN, ACTUATOR_FAULT})
+# Not a cause of an abort but of an escalation while latched: the actuators do not follow.
+EMERGENCY_NOT_FOLLOWED = 'emergency_not_followed'
+# Causes that must have cleared before a reset: the hardware is still unsafe while they hold,
+# or the mission node is silent (it would fly its last commands again once it wakes).
+BLOCKING_CAUSES = frozenset({OVER_DEPTH, LEAK, HULL_PRESSURE, STALE, FROZEN, ACTUATOR_FAULT,
+                             HEARTBEAT_LOST})
+# Phases of the mission that end it: the supervisor disarms on them (unless latched).
+ENDED_PHASES = frozenset({Phase.IDLE, Phase.COMPLETE})
 # Causes read from the age of the latest message: they hold only if a second check agrees.
 # A node waking after a stall can run its check timer before it takes the readings that
 # queued meanwhile (they would have refreshed the age); the next check has taken them.
 AGE_CAUSES = frozenset({STALE, HEARTBEAT_LOST})
 OVERTIME_GRACE = 5.0    # s: the mission's own timeouts fire first; this is the backstop
 AT_TARGET = 2e-6        # m^3: the pump has reached its target
+AT_ANGLE = 0.035        # rad (2 deg): the wing has reached its target
+EMERGENCY_MARGIN = 10.0  # s beyond the actuators' travel time before the emergency is unmet
 
 
 @dataclass(frozen=True)
@@ -58,6 +70,9 @@ class SafetyLimits:
     lightest_volume: float       # m^3, the emergency ballast target
     argo_wing_angle: float       # rad, the emergency wing angle
     imu_frozen_after: float = 1.0  # s of one IMU reading repeated exactly: frozen
+    pump_rate: float = 10e-6       # m^3/s, the pump's flow (times the emergency ascent)
+    wing_rate: float = 1.0         # rad/s, the wing's slew rate (ditto; sent to the servo)
+    mission_name: str = ''         # the plan's mission ('' for parameter defaults)
 
     @classmethod
     def from_mission(cls, mission):
@@ -68,7 +83,8 @@ class SafetyLimits:
                    limits.stall.window, limits.stall.min_speed, limits.stall.min_buoyancy,
                    limits.heartbeat_timeout, mission.water_depth, limits.bottom_margin,
                    limits.surface_depth, vehicle.water_density, vehicle.ballast_range[0],
-                   vehicle.argo_wing_angle, limits.imu_frozen_after)
+                   vehicle.argo_wing_angle, limits.imu_frozen_after, vehicle.pump_rate,
+                   vehicle.wing_rate, mission.name)
 
 
 @dataclass(frozen=True)
@@ -89,6 +105,7 @@ class Heartbeat:
     phase_elapsed: float
     phase_timeout: float
     mission_elapsed: float
+    mission_name: str = ''
 
 
 @dataclass
@@ -99,28 +116,59 @@ class SafetySupervisor:
     armed: bool = False
     latched: Trigger = None
     heartbeat: Heartbeat = None
-    armed_at: float = None
+    armed_at: float = None       # s: the armed mission's start, on the supervisor's clock
+    planned: SafetyLimits = None  # the latest mission/plan's limits (None: none yet)
     _depths: deque = field(default_factory=deque)
     _phase: Phase = Phase.IDLE
-    _phase_since: float = 0.0
     _slow_since: float = None
     _active: dict = field(default_factory=dict)
     _seen: frozenset = frozenset()
+    _history_since: float = None
+    _checked_at: float = None
+    _mission_lost: str = ''
+    _emergency: tuple = None     # (ballast deadline, wing deadline), s
 
     def on_heartbeat(self, beat):
-        """Take a MissionState: arms the supervisor once the mission is past its self-test."""
+        """
+        Take a MissionState: arm on a flying mission whose plan is here, disarm on its end.
+
+        A mission node that comes back IDLE while its mission flew has lost it: that is a
+        ``heartbeat_lost`` cause (the mission node restarted), not the end of the mission.
+        """
         if beat.phase != self._phase:
-            self._phase, self._phase_since = beat.phase, beat.time
+            if self.armed and beat.phase == Phase.IDLE and self._phase in ACTIVE_PHASES:
+                self._mission_lost = (f'mission node restarted: {self._phase.name.lower()} '
+                                      'became idle')
+            self._phase = beat.phase
             self._depths.clear()
             self._slow_since = None
         self.heartbeat = beat
-        if not self.armed and beat.phase in ACTIVE_PHASES - {Phase.SELF_TEST}:
-            self.armed, self.armed_at = True, beat.time
+        if self.armed and self.latched is None and beat.phase in ENDED_PHASES and (
+                not self._mission_lost):
+            self._disarm()
+        if not self.armed and beat.phase in ACTIVE_PHASES - {Phase.SELF_TEST} and (
+                self._plan_fits(beat)):
+            self.armed, self.limits = True, self.planned
+            self.armed_at = beat.time - beat.mission_elapsed
+
+    def _plan_fits(self, beat):
+        planned = self.planned
+        return planned is not None and (not beat.mission_name
+                                        or planned.mission_name == beat.mission_name)
 
     def set_limits(self, limits):
-        """Take new limits (a new mission); ignored while armed: a mission keeps its own."""
+        """Take a mission's limits (mission/plan): now if disarmed, else when it next arms."""
+        self.planned = limits
         if not self.armed:
             self.limits = limits
+
+    def _disarm(self):
+        self.armed = False
+        self.armed_at = None
+        self._mission_lost = ''
+        self._emergency = None
+        self._depths.clear()
+        self._slow_since = None
 
     def causes(self, now, sensors):
         """Every cause that holds now, as Triggers (whether or not armed)."""
@@ -159,6 +207,8 @@ class SafetySupervisor:
         if beat is not None and now - beat.time > lim.heartbeat_timeout:
             add(HEARTBEAT_LOST, f'no mission heartbeat for {now - beat.time:.1f} s '
                 f'(> {lim.heartbeat_timeout:g} s)')
+        if self._mission_lost:
+            add(HEARTBEAT_LOST, self._mission_lost)
         if beat is not None and beat.phase_timeout > 0 and (
                 beat.phase_elapsed > beat.phase_timeout + OVERTIME_GRACE):
             add(PHASE_OVERTIME, f'phase {beat.phase.name.lower()} at {beat.phase_elapsed:.0f} s '
@@ -167,12 +217,21 @@ class SafetySupervisor:
             add(MISSION_OVERTIME, f'mission running {now - self.armed_at:.0f} s > '
                 f'mission_timeout {lim.mission_timeout:g} s')
         moving = self._phase in MOVING_PHASES
+        if self._checked_at is not None and now - self._checked_at > lim.stale_after['depth']:
+            # A gap in the checks (a clock that began to run after a restart): the motion
+            # history before it says nothing about the buoy now.
+            self._depths.clear()
+            self._slow_since = None
+        self._checked_at = now
         if s.depth is not None and moving:
+            if not self._depths:
+                self._history_since = now
             self._depths.append((now, s.depth))
             while self._depths and now - self._depths[0][0] > lim.stuck_window:
                 self._depths.popleft()
             depths = [d for _, d in self._depths]
-            if now - self._phase_since >= lim.stuck_window and (
+            # The history starts with this phase, or with the supervisor (a respawn).
+            if now - self._history_since >= lim.stuck_window and (
                     max(depths) - min(depths) < lim.stuck_min_motion):
                 add(STUCK, f'depth within {max(depths) - min(depths):.3f} m for '
                     f'{lim.stuck_window:g} s in {self._phase.name.lower()}')
@@ -223,19 +282,69 @@ class SafetySupervisor:
         return self.latched
 
     def reset(self, now, sensors):
-        """Leave the latch and disarm; returns '' or why not (a blocking cause holds)."""
+        """
+        Leave the latch and disarm; returns '' or why not.
+
+        Refused while a blocking cause holds (the hardware, or a silent mission node) and
+        while the mission still flies (it must have taken the abort first).
+        """
         if self.latched is None:
             return 'not latched'
         blocking = [t for t in self.causes(now, sensors) if t.cause in BLOCKING_CAUSES]
         if blocking:
             return 'cause still holds: ' + '; '.join(t.reason for t in blocking)
+        beat = self.heartbeat
+        if beat is not None and beat.phase in ACTIVE_PHASES:
+            return (f'the mission is still in {beat.phase.name.lower()}: it must be in abort '
+                    'before a reset')
         self.latched = None
-        self.armed = False
-        self.armed_at = None
-        self._depths.clear()
-        self._slow_since = None
+        self._disarm()
         return ''
 
     def emergency_command(self):
         """Maximum positive buoyancy, wings to Argo mode."""
         return Command(self.limits.argo_wing_angle, self.limits.lightest_volume)
+
+    def emergency_unmet(self, now, sensors):
+        """
+        While latched: what has not followed the emergency command in time ([] if all did).
+
+        The time allowed is the actuator's travel from where it was at the first check of
+        the latch, at the plan's pump flow and wing rate, plus EMERGENCY_MARGIN. The ballast
+        has followed once at the target, or at the tank's light limit (a tank whose light
+        limit is short of the file's); the wing once within AT_ANGLE of its target.
+        """
+        if self.latched is None:
+            return []
+        lim, target = self.limits, self.emergency_command()
+        volume, angle = sensors.ballast_volume, sensors.wing_angle
+        if self._emergency is None:
+            ballast_time = (abs(volume - target.ballast_volume) / lim.pump_rate
+                            if volume is not None else 0.0)
+            wing_time = (abs(angle - target.wing_angle) / lim.wing_rate
+                         if angle is not None else 0.0)
+            self._emergency = (now + ballast_time + EMERGENCY_MARGIN,
+                               now + wing_time + EMERGENCY_MARGIN)
+        ballast_deadline, wing_deadline = self._emergency
+        unmet = []
+        ballast_followed = volume is not None and (
+            abs(volume - target.ballast_volume) < AT_TARGET
+            or (sensors.ballast_at_limit and volume < 0.0))
+        if now > ballast_deadline and not ballast_followed:
+            unmet.append(f'ballast at {_millilitres(volume)} not at the emergency '
+                         f'{target.ballast_volume * 1e6:+.0f} mL after '
+                         f'{now - ballast_deadline + EMERGENCY_MARGIN:.0f} s '
+                         f'(target reported {_millilitres(sensors.ballast_target)})')
+        wing_followed = angle is not None and abs(angle - target.wing_angle) < AT_ANGLE
+        if now > wing_deadline and not wing_followed:
+            unmet.append(f'wing at {_degrees(angle)} not at the emergency '
+                         f'{math.degrees(target.wing_angle):.1f} deg')
+        return unmet
+
+
+def _millilitres(volume):
+    return 'unknown' if volume is None else f'{volume * 1e6:+.0f} mL'
+
+
+def _degrees(angle):
+    return 'unknown' if angle is None else f'{math.degrees(angle):.1f} deg'

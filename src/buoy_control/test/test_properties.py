@@ -40,6 +40,7 @@ def test_machine_and_supervisor_stay_defined_and_aborts_stay_latched(readings, m
     mission, plan = make_mission(SEGMENTS)
     machine = MissionMachine()
     supervisor = SafetySupervisor(SafetyLimits.from_mission(mission))
+    supervisor.set_limits(supervisor.limits)    # the mission's plan
     machine.start(mission, plan)
     s, now = machine.sensors, 0.0
     for r in readings:

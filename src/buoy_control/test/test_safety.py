@@ -25,6 +25,7 @@ class World:
     def __init__(self):
         self.sensors = Sensors()
         self.supervisor = SafetySupervisor(LIMITS)
+        self.supervisor.set_limits(LIMITS)     # the mission's plan
         self.depth_of_time = lambda t: 1.0 + 0.1 * t
         self.volume = 100e-6
         self.phase = Phase.DESCENT
@@ -216,7 +217,7 @@ def test_emergency_command_is_full_lift_wings_to_argo():
 def test_resting_on_the_bottom_or_floating_is_not_a_stall():
     for depth in (9.8, 0.3):
         world = World()
-        world.supervisor.limits = dataclasses.replace(LIMITS, max_depth=9.9)
+        world.supervisor.set_limits(dataclasses.replace(LIMITS, max_depth=9.9))
         world.depth_of_time = lambda t, depth=depth: depth
         world.phase = Phase.PARK                       # not a moving phase: not stuck either
         world.run(0.0, 100.0)
@@ -239,3 +240,127 @@ def test_a_frozen_imu_blocks_the_reset_until_it_changes_and_an_unknown_reading_n
     for index in range(100):
         sensors.on_imu(index * 0.1)
     assert sensors.imu_frozen_for() == 0.0
+
+
+def beat(now, phase, mission_elapsed, name=''):
+    """A heartbeat at ``now`` of a mission ``mission_elapsed`` s old."""
+    return Heartbeat(now, phase, 1.0, 0.0, mission_elapsed, name)
+
+
+def test_two_missions_in_a_row_each_fly_under_their_own_limits_and_idle_time_latches_nothing():
+    world = World()
+    first = dataclasses.replace(LIMITS, mission_timeout=100.0, mission_name='first')
+    second = dataclasses.replace(LIMITS, mission_timeout=500.0, max_depth=5.0,
+                                 mission_name='second')
+    world.phase_elapsed = 10.0
+    supervisor = world.supervisor
+    supervisor.set_limits(first)
+    world.depth_of_time = lambda t: 1.0 + 0.01 * t
+    world.run(0.0, 50.0, period=1.0)
+    assert supervisor.armed and supervisor.limits == first
+    world.phase = Phase.COMPLETE
+    world.run(51.0, 60.0, period=1.0)
+    assert not supervisor.armed
+    world.phase = Phase.IDLE
+    world.depth_of_time = lambda t: 0.2                # floating at the surface
+    assert world.run(61.0, 300.0, period=1.0) == []    # well past the first mission_timeout
+    assert supervisor.latched is None and not supervisor.armed
+    supervisor.set_limits(second)
+    world.phase = Phase.DESCENT
+    world.depth_of_time = lambda t: 0.2 + 0.01 * (t - 300.0)
+    world.heartbeat = False
+    for now in (301.0, 302.0):
+        supervisor.on_heartbeat(beat(now, Phase.DESCENT, now - 300.0, 'second'))
+    assert supervisor.armed and supervisor.limits == second
+    assert supervisor.armed_at == 300.0                # the second mission's start
+    world.heartbeat = True
+    world.run(302.0, 600.0, period=1.0)
+    assert supervisor.latched is None                  # 5 m of max_depth not reached yet
+    world.depth_of_time = lambda t: 5.5
+    world.run(601.0, 602.0, period=1.0)
+    assert supervisor.latched.cause == OVER_DEPTH and 'max_depth 5 m' in supervisor.latched.reason
+
+
+def test_a_plan_that_comes_while_armed_is_for_the_next_mission():
+    world = World()
+    world.run(0.0, 2.0)
+    world.supervisor.set_limits(dataclasses.replace(LIMITS, max_depth=2.0))
+    world.run(2.1, 3.0)
+    assert world.supervisor.limits == LIMITS and world.supervisor.latched is None
+
+
+def test_a_heartbeat_before_the_plan_does_not_arm_and_the_plan_arms_at_the_missions_start():
+    supervisor = SafetySupervisor(LIMITS)             # parameter defaults, no plan yet
+    supervisor.on_heartbeat(beat(1000.0, Phase.GLIDE_DIVE, 400.0, 'demo'))
+    assert not supervisor.armed
+    supervisor.set_limits(dataclasses.replace(LIMITS, mission_name='other'))
+    supervisor.on_heartbeat(beat(1000.5, Phase.GLIDE_DIVE, 400.5, 'demo'))
+    assert not supervisor.armed                        # not this mission's plan
+    plan = dataclasses.replace(LIMITS, mission_timeout=500.0, mission_name='demo')
+    supervisor.set_limits(plan)
+    supervisor.on_heartbeat(beat(1001.0, Phase.GLIDE_DIVE, 401.0, 'demo'))
+    assert supervisor.armed and supervisor.limits == plan and supervisor.armed_at == 600.0
+    sensors = Sensors()
+    sensors.on_depth(1105.0, 3.0)
+    supervisor.on_heartbeat(beat(1105.0, Phase.GLIDE_DIVE, 505.0, 'demo'))
+    assert MISSION_OVERTIME not in {t.cause for t in supervisor.causes(1105.0, sensors)}
+    assert MISSION_OVERTIME in {t.cause for t in supervisor.causes(1105.1, sensors)}
+
+
+def test_a_gap_in_the_depth_history_restarts_the_stuck_window():
+    # A respawned node on simulation time hears a first heartbeat and reading at time 0,
+    # before its clock runs; the buoy, still while its commands were not forwarded, then
+    # moves again: the window starts after the gap, and no stuck is blamed on the buoy.
+    world = World()
+    world.phase_elapsed = 100.0
+    world.depth_of_time = lambda t: 3.0
+    world.run(0.0, 0.0)
+    world.run(300.0, 310.0)
+    world.depth_of_time = lambda t: 3.0 + 0.1 * (t - 310.0)
+    world.run(310.1, 330.0)
+    assert world.supervisor.latched is None
+    world.depth_of_time = lambda t: 5.0                # a real stuck is still seen
+    world.volume = 10e-6
+    world.run(330.1, 391.0)
+    assert world.supervisor.latched.cause == STUCK
+
+
+def test_a_mission_node_that_comes_back_idle_mid_mission_is_a_lost_heartbeat():
+    world = World()
+    world.run(0.0, 5.0)
+    world.phase = Phase.IDLE
+    world.run(5.1, 6.0)
+    latched = world.supervisor.latched
+    assert latched.cause == HEARTBEAT_LOST and 'mission node restarted' in latched.reason
+
+
+def test_reset_is_refused_while_the_heartbeat_is_lost_or_the_mission_still_flies():
+    world = World()
+    world.run(0.0, 2.0)
+    world.supervisor.trigger('commanded', 'operator abort', 2.0)
+    refusal = world.supervisor.reset(2.0, world.sensors)
+    assert 'still in descent' in refusal and world.supervisor.latched is not None
+    world.heartbeat = False
+    world.phase = Phase.ABORT
+    world.run(2.1, 8.0)
+    refusal = world.supervisor.reset(8.0, world.sensors)
+    assert 'no mission heartbeat' in refusal and world.supervisor.latched is not None
+    world.heartbeat = True
+    world.run(8.1, 9.0)
+    assert world.supervisor.reset(9.0, world.sensors) == ''
+
+
+def test_an_emergency_the_actuators_do_not_follow_is_reported_after_their_travel_time():
+    world = World()
+    world.run(0.0, 2.0)
+    supervisor = world.supervisor
+    supervisor.trigger('commanded', 'operator abort', 2.0)
+    assert supervisor.emergency_unmet(2.0, world.sensors) == []
+    # From +100 mL to -500 mL at 10 mL/s: 60 s, then EMERGENCY_MARGIN.
+    assert supervisor.emergency_unmet(71.0, world.sensors) == []
+    unmet = supervisor.emergency_unmet(72.5, world.sensors)
+    assert len(unmet) == 1 and 'not at the emergency -500 mL' in unmet[0]
+    world.sensors.on_ballast(73.0, -400e-6, -500e-6, 0, True)   # the tank's own light limit
+    assert supervisor.emergency_unmet(73.0, world.sensors) == []
+    world.sensors.on_wing(73.0, 0.5, 0.5, 0, True)              # a wing that stays angled
+    assert 'wing at 28.6 deg' in supervisor.emergency_unmet(73.0, world.sensors)[0]
