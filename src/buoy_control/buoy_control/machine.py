@@ -7,7 +7,8 @@ whose source holds the current phase; the first guard that holds fires its trans
 target ``NEXT_SEGMENT`` is the mode switch of the next segment, or COMPLETE after the last.
 Every transition yields one :class:`Event`; every step yields the :class:`Command` of the
 phase. ABORT is left only by a reset, which the node refuses while the safety supervisor
-is latched.
+is latched. A latched supervisor puts the machine in ABORT from any phase (a mission node
+respawned IDLE during an emergency ascent reports it), and no mission starts meanwhile.
 """
 from dataclasses import dataclass
 import math
@@ -40,7 +41,7 @@ def _row(source, guard, target):
 P = Phase
 TRANSITIONS = (
     _row({P.IDLE, P.COMPLETE}, 'start_requested', P.SELF_TEST),
-    _row(ACTIVE_PHASES, 'abort_requested', P.ABORT),
+    _row(ACTIVE_PHASES | {P.IDLE, P.COMPLETE}, 'abort_requested', P.ABORT),
     _row(ACTIVE_PHASES, 'mission_overtime', P.ABORT),
     _row(ACTIVE_PHASES, 'phase_overtime', P.ABORT),
     _row(P.SELF_TEST, 'self_test_passed', P.MODE_SWITCH),
@@ -142,6 +143,8 @@ class MissionMachine:
         """Ask to fly ``mission`` (validated) with its ``plan``; returns '' or why not."""
         if self.phase not in (Phase.IDLE, Phase.COMPLETE):
             return f'a mission is running ({phase_name(self.phase)}): abort and reset it first'
+        if self.safety_latched:
+            return 'the safety supervisor is latched: reset it first (its cause must clear)'
         self._pending_mission = (mission, plan)
         return ''
 
@@ -151,6 +154,17 @@ class MissionMachine:
             return f'no mission running ({phase_name(self.phase)})'
         self._abort_request = (reason, cause)
         return ''
+
+    def safety_latch(self, latched, reason='', cause=''):
+        """
+        Take the safety supervisor's latch (safety/status).
+
+        A latch aborts whatever runs, and turns an idle or complete machine (a mission node
+        respawned during the emergency ascent) into ABORT with the supervisor's cause.
+        """
+        self.safety_latched = latched
+        if latched and self.phase != Phase.ABORT and self._abort_request is None:
+            self._abort_request = (f'safety supervisor: {reason}', cause)
 
     def reset(self):
         """Ask to leave ABORT or COMPLETE for IDLE; returns '' or why not."""
@@ -524,7 +538,9 @@ class MissionMachine:
             self.command = Command(vehicle.argo_wing_angle, -self._volume(lift))
         elif phase in (Phase.ABORT, Phase.COMPLETE):
             self._abort_request = None
-            self.command = Command(vehicle.argo_wing_angle, vehicle.ballast_range[0])
+            # No mission (a respawned node): the supervisor alone commands the ascent.
+            self.command = vehicle and Command(vehicle.argo_wing_angle,
+                                               vehicle.ballast_range[0])
         elif phase == Phase.IDLE:
             self.command = None
             self.mission = self.plan = None

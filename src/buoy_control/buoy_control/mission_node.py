@@ -18,6 +18,7 @@ from buoy_msgs.srv import AbortMission, StartMission
 from buoy_runtime import diagnostics
 from buoy_runtime import node as runtime
 from buoy_runtime.parameters import declare, floating, require, text
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -38,6 +39,7 @@ PARAMETERS = (
     text('plant_params', '', 'YAML overrides of the dynamics parameters the plan uses; '
          'empty: buoy_sim defaults', read_only=True),
 )
+RATES = ('control_rate', 'state_rate')     # applied live: each paces one timer
 
 
 class MissionNode(Node):
@@ -45,9 +47,8 @@ class MissionNode(Node):
 
     def __init__(self):
         super().__init__('mission')
-        values = declare(self, PARAMETERS)
-        require(values['state_rate'] <= values['control_rate'], 'state_rate',
-                f"must not exceed control_rate ({values['control_rate']:g} Hz)")
+        self.values = values = declare(self, PARAMETERS)
+        require(not self.rates_problem(values), 'state_rate', self.rates_problem(values))
         self.mission_dir = values['mission_dir'] or os.path.join(
             get_package_share_directory('buoy_control'), 'missions')
         dynamics = None
@@ -72,10 +73,40 @@ class MissionNode(Node):
         self.create_service(StartMission, 'mission/start', self.on_start)
         self.create_service(AbortMission, 'mission/abort', self.on_abort)
         self.create_service(Trigger, 'mission/reset', self.on_reset)
-        self.create_timer(1.0 / values['control_rate'], self.step)
-        self.create_timer(1.0 / values['state_rate'], self.publish_state)
+        self.paced_timers = {}
+        for name in RATES:
+            self.start_timer(name)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.diagnostics = diagnostics.DiagnosticsPublisher(self, self.report)
         self.get_logger().info(f'ready: missions from {self.mission_dir}')
+
+    # --- parameters ------------------------------------------------------------------
+    @staticmethod
+    def rates_problem(values):
+        """Why the rates do not go together ('' if they do)."""
+        if values['state_rate'] > values['control_rate']:
+            return f"must not exceed control_rate ({values['control_rate']:g} Hz)"
+        return ''
+
+    def start_timer(self, name):
+        """(Re)start the timer that the rate parameter ``name`` paces."""
+        if name in self.paced_timers:
+            self.destroy_timer(self.paced_timers[name])
+        callback = self.step if name == 'control_rate' else self.publish_state
+        self.paced_timers[name] = self.create_timer(1.0 / self.values[name], callback)
+
+    def on_set_parameters(self, parameters):
+        """Apply the rates live; refuse a state_rate above control_rate with the reason."""
+        values = dict(self.values)
+        values.update({p.name: p.value for p in parameters if p.name in RATES})
+        problem = self.rates_problem(values)
+        if problem:
+            return SetParametersResult(successful=False, reason=f'state_rate {problem}')
+        for name in RATES:
+            if values[name] != self.values[name]:
+                self.values[name] = values[name]
+                self.start_timer(name)
+        return SetParametersResult(successful=True)
 
     # --- services ------------------------------------------------------------------
     def read_request(self, request):
@@ -138,10 +169,8 @@ class MissionNode(Node):
         return response
 
     def on_safety(self, status):
-        """Take the safety supervisor's latch; a latch aborts the mission."""
-        self.machine.safety_latched = status.latched
-        if status.latched:
-            self.machine.abort(f'safety supervisor: {status.reason}', status.cause)
+        """Take the safety supervisor's latch: a latch aborts (or restores an abort)."""
+        self.machine.safety_latch(status.latched, status.reason, status.cause)
 
     # --- the step ------------------------------------------------------------------
     def step(self):
@@ -160,7 +189,8 @@ class MissionNode(Node):
             self.publish_state()
         if command is not None and (command != self.last_command or (
                 now - self.last_command_time >= COMMAND_REFRESH)):
-            wing, ballast = ros_io.command_messages(self, command)
+            wing, ballast = ros_io.command_messages(self, command,
+                                                    self.machine.mission.vehicle.wing_rate)
             self.wing_publisher.publish(wing)
             self.ballast_publisher.publish(ballast)
             self.last_command, self.last_command_time = command, now

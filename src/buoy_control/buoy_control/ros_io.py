@@ -66,10 +66,10 @@ def subscribe_sensors(node, sensors, on_depth=None):
             node.create_subscription(BallastState, 'ballast/state', ballast, SENSOR_QUEUE)]
 
 
-def command_messages(node, command):
-    """(WingCommand, BallastCommand) of a machine Command, stamped now."""
+def command_messages(node, command, wing_rate):
+    """(WingCommand, BallastCommand) of a machine Command at ``wing_rate`` rad/s, stamped now."""
     stamp = node.get_clock().now().to_msg()
-    wing = WingCommand(angle=float(command.wing_angle), max_rate=0.0)
+    wing = WingCommand(angle=float(command.wing_angle), max_rate=float(wing_rate))
     ballast = BallastCommand(target_volume=float(command.ballast_volume))
     wing.header.stamp = ballast.header.stamp = stamp
     return wing, ballast

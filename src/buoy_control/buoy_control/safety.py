@@ -39,6 +39,8 @@ BLOCKING_CAUSES = frozenset({OVER_DEPTH, LEAK, HULL_PRESSURE, STALE, FROZEN, ACT
                              HEARTBEAT_LOST})
 # Phases of the mission that end it: the supervisor disarms on them (unless latched).
 ENDED_PHASES = frozenset({Phase.IDLE, Phase.COMPLETE})
+# Phases of a mission that arm the supervisor (the self-test comes first).
+ARMING_PHASES = ACTIVE_PHASES - {Phase.SELF_TEST}
 # Causes read from the age of the latest message: they hold only if a second check agrees.
 # A node waking after a stall can run its check timer before it takes the readings that
 # queued meanwhile (they would have refreshed the age); the next check has taken them.
@@ -46,7 +48,7 @@ AGE_CAUSES = frozenset({STALE, HEARTBEAT_LOST})
 OVERTIME_GRACE = 5.0    # s: the mission's own timeouts fire first; this is the backstop
 AT_TARGET = 2e-6        # m^3: the pump has reached its target
 AT_ANGLE = 0.035        # rad (2 deg): the wing has reached its target
-EMERGENCY_MARGIN = 10.0  # s beyond the actuators' travel time before the emergency is unmet
+EMERGENCY_MARGIN = 5.0   # s beyond the actuators' travel time before the emergency is unmet
 
 
 @dataclass(frozen=True)
@@ -146,7 +148,7 @@ class SafetySupervisor:
         if self.armed and self.latched is None and beat.phase in ENDED_PHASES and (
                 not self._mission_lost):
             self._disarm()
-        if not self.armed and beat.phase in ACTIVE_PHASES - {Phase.SELF_TEST} and (
+        if not self.armed and beat.phase in ARMING_PHASES and (
                 self._plan_fits(beat)):
             self.armed, self.limits = True, self.planned
             self.armed_at = beat.time - beat.mission_elapsed

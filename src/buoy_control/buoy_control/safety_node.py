@@ -3,11 +3,14 @@ safety: the independent safety supervisor and actuator mux (``ros2 run buoy_cont
 
 It owns the drivers' command topics ``wing/command`` and ``ballast/command``: it forwards
 the mission node's ``mission/wing_command`` and ``mission/ballast_command`` while nothing is
-latched, and once an abort latches it drops them and sends the emergency ascent instead
-(at once, then every ``emergency_period``). It watches the sensors itself and the mission
-node through its heartbeat (``mission/state``), so the abort happens even when the mission
-node is wedged or killed. Limits: the running mission's (``mission/plan``), else the
-parameters. Services ``safety/abort`` (AbortMission) and ``safety/reset`` (std_srvs/Trigger).
+latched, and once an abort latches it drops them and sends the emergency ascent instead.
+While armed it sends its current command (the last forwarded, or the emergency) at least
+every ``command_period`` even when nothing changes: the drivers' dead-man listens for it.
+It watches the sensors itself and the mission node through its heartbeat
+(``mission/state``), so the abort happens even when the mission node is wedged or killed,
+and it checks that the actuators follow the emergency command (``emergency_not_followed``).
+Limits: the running mission's (``mission/plan``), else the parameters. Services
+``safety/abort`` (AbortMission) and ``safety/reset`` (std_srvs/Trigger).
 """
 import math
 
@@ -16,6 +19,7 @@ from buoy_msgs.msg import (BallastCommand, MissionEvent, MissionState, SafetySta
 from buoy_msgs.srv import AbortMission
 from buoy_runtime import diagnostics, node as runtime
 from buoy_runtime.parameters import declare, floating
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -23,24 +27,29 @@ from std_srvs.srv import Trigger
 from . import ros_io
 from .mission import load_mission, MissionError
 from .phases import Phase
-from .safety import COMMANDED, Heartbeat, MISSION_ABORT, SafetyLimits, SafetySupervisor
+from .safety import (ARMING_PHASES, COMMANDED, EMERGENCY_NOT_FOLLOWED, Heartbeat,
+                     MISSION_ABORT, SafetyLimits, SafetySupervisor)
 from .sensors import Sensors
 
 PARAMETERS = (
     floating('check_rate', 20.0, 'Cause checks per second (also on every depth reading), Hz',
              1.0, 200.0),
     floating('status_rate', 2.0, 'safety/status rate (also on every change), Hz', 0.5, 50.0),
-    floating('emergency_period', 1.0, 'Re-send period of the emergency command while latched, s',
-             0.1, 10.0),
-    floating('water_depth', 10.0, 'Water depth until a mission gives its own, m', 0.5, 12000.0),
+    floating('command_period', 0.5, 'While armed, the current commands are sent at least '
+             "this often (the drivers' dead-man), s", 0.05, 2.0),
+    floating('water_depth', 10.0, 'Water depth until a mission gives its own, m', 0.5, 12000.0,
+             read_only=True),
     floating('max_depth', 9.0, 'Over-depth limit until a mission gives its own, m',
-             0.1, 12000.0),
+             0.1, 12000.0, read_only=True),
     floating('heartbeat_timeout', 3.0, 'Mission silence before an abort, until a mission '
-             'gives its own, s', 0.1, 600.0),
+             'gives its own, s', 0.1, 600.0, read_only=True),
     floating('lightest_volume', -500e-6, 'Emergency ballast target, m^3 (light: negative)',
-             -0.01, 0.0),
-    floating('argo_wing_angle', math.pi / 2, 'Emergency wing angle, rad', 1.3, math.pi / 2),
+             -0.01, 0.0, read_only=True),
+    floating('argo_wing_angle', math.pi / 2, 'Emergency wing angle, rad', 1.3, math.pi / 2,
+             read_only=True),
 )
+# Parameters applied live: each is the period (or rate) of one timer.
+TIMED = ('check_rate', 'status_rate', 'command_period')
 
 
 def default_limits(values):
@@ -67,7 +76,9 @@ class SafetyNode(Node):
         self.sensors = Sensors()
         self.supervisor = SafetySupervisor(limits)
         self.first_heartbeat = True
-        self.last_emergency = float('-inf')
+        self.last_sent = float('-inf')
+        self.forwarded = {}             # publisher -> the last command it forwarded
+        self.unmet = []                 # what has not followed the emergency command
         self.sensor_subscriptions = ros_io.subscribe_sensors(self, self.sensors, self.check)
         self.wing_publisher = self.create_publisher(WingCommand, 'wing/command', 10)
         self.ballast_publisher = self.create_publisher(BallastCommand, 'ballast/command', 10)
@@ -81,35 +92,75 @@ class SafetyNode(Node):
         self.create_subscription(String, 'mission/plan', self.on_plan, ros_io.PLAN_QOS)
         self.create_service(AbortMission, 'safety/abort', self.on_abort)
         self.create_service(Trigger, 'safety/reset', self.on_reset)
-        self.create_timer(1.0 / self.values['check_rate'], self.check)
-        self.create_timer(1.0 / self.values['status_rate'], self.publish_status)
+        self.paced_timers = {}
+        for name in TIMED:
+            self.start_timer(name)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.diagnostics = diagnostics.DiagnosticsPublisher(self, self.report)
+
+    # --- parameters ------------------------------------------------------------------
+    def start_timer(self, name):
+        """(Re)start the timer that the parameter ``name`` paces."""
+        if name in self.paced_timers:
+            self.destroy_timer(self.paced_timers[name])
+        value = self.values[name]
+        period = value if name == 'command_period' else 1.0 / value
+        callback = {'check_rate': self.check, 'status_rate': self.publish_status,
+                    'command_period': self.refresh_commands}[name]
+        self.paced_timers[name] = self.create_timer(period, callback)
+
+    def on_set_parameters(self, parameters):
+        """Apply the timers' parameters live (the descriptors checked range and read-only)."""
+        for parameter in parameters:
+            if parameter.name in TIMED:
+                self.values[parameter.name] = parameter.value
+                self.start_timer(parameter.name)
+        return SetParametersResult(successful=True)
 
     # --- the mux -------------------------------------------------------------------
     def forward_wing(self, command):
         """Pass a mission wing command on unless the abort is latched."""
         if self.supervisor.latched is None:
             self.wing_publisher.publish(command)
+            self.forwarded[self.wing_publisher] = command
 
     def forward_ballast(self, command):
         """Pass a mission ballast command on unless the abort is latched."""
         if self.supervisor.latched is None:
             self.ballast_publisher.publish(command)
+            self.forwarded[self.ballast_publisher] = command
 
     def send_emergency(self, now):
         """Publish the emergency commands (wing and ballast to ascend)."""
-        wing, ballast = ros_io.command_messages(self, self.supervisor.emergency_command())
+        wing, ballast = ros_io.command_messages(self, self.supervisor.emergency_command(),
+                                                self.supervisor.limits.wing_rate)
         self.wing_publisher.publish(wing)
         self.ballast_publisher.publish(ballast)
-        self.last_emergency = now
+        self.last_sent = now
+
+    def refresh_commands(self):
+        """While armed, send the current commands again: the drivers' dead-man hears them."""
+        if not self.supervisor.armed:
+            return
+        now = ros_io.seconds(self)
+        if self.supervisor.latched is not None:
+            self.send_emergency(now)
+        else:
+            stamp = self.get_clock().now().to_msg()
+            for publisher, message in self.forwarded.items():
+                message.header.stamp = stamp
+                publisher.publish(message)
 
     # --- inputs ----------------------------------------------------------------------
     def on_heartbeat(self, state):
         """Take the mission's state as its heartbeat; restore a latch after a restart."""
         now = ros_io.seconds(self)
+        if not now:
+            return      # simulation time that has not begun: the next heartbeat will do
         phase = Phase(state.phase) if state.phase in Phase._value2member_map_ else Phase.IDLE
         self.supervisor.on_heartbeat(Heartbeat(now, phase, state.phase_elapsed,
-                                               state.phase_timeout, state.mission_elapsed))
+                                               state.phase_timeout, state.mission_elapsed,
+                                               state.mission_name))
         if self.first_heartbeat and phase == Phase.ABORT:
             # Started (or respawned) while the mission is aborted: restore the latch.
             self.latch(self.supervisor.trigger(MISSION_ABORT, state.abort_reason or 'aborted',
@@ -158,28 +209,34 @@ class SafetyNode(Node):
 
     # --- checks ----------------------------------------------------------------------
     def check(self):
-        """Run the checks now; latch on a trigger and repeat the emergency commands."""
+        """Run the checks now; latch on a trigger; escalate an emergency not followed."""
         now = ros_io.seconds(self)
+        if not now:
+            return      # simulation time that has not begun
         latched, triggers = self.supervisor.step(now, self.sensors)
         for trigger in triggers:
-            self.event_publisher.publish(ros_io.event_message(
-                self, 'safety_trigger', 'warn', self.supervisor.heartbeat.phase
-                if self.supervisor.heartbeat else Phase.IDLE, Phase.ABORT, trigger.reason,
-                trigger.cause))
+            self.publish_event('safety_trigger', 'warn', trigger.reason, trigger.cause)
         self.latch(latched, now)
-        if self.supervisor.latched is not None and (
-                now - self.last_emergency >= self.values['emergency_period']):
-            self.send_emergency(now)
+        unmet = self.supervisor.emergency_unmet(now, self.sensors)
+        if unmet and not self.unmet:
+            reason = 'emergency not followed: ' + '; '.join(unmet)
+            self.publish_event('safety_trigger', 'error', reason, EMERGENCY_NOT_FOLLOWED)
+            self.get_logger().error(reason)
+        self.unmet = unmet
+
+    def publish_event(self, kind, severity, reason, cause):
+        """Publish a safety/events event from the mission's phase to ABORT."""
+        beat = self.supervisor.heartbeat
+        self.event_publisher.publish(ros_io.event_message(
+            self, kind, severity, beat.phase if beat else Phase.IDLE, Phase.ABORT, reason,
+            cause))
 
     def latch(self, trigger, now):
         """Act on a newly latched Trigger (None: nothing new)."""
         if trigger is None:
             return
         self.send_emergency(now)
-        phase = self.supervisor.heartbeat.phase if self.supervisor.heartbeat else Phase.IDLE
-        self.event_publisher.publish(ros_io.event_message(
-            self, 'abort', 'error', phase, Phase.ABORT, f'abort latched: {trigger.reason}',
-            trigger.cause))
+        self.publish_event('abort', 'error', f'abort latched: {trigger.reason}', trigger.cause)
         self.get_logger().error(f'abort latched ({trigger.cause}): {trigger.reason}')
         self.publish_status()
 
@@ -199,10 +256,16 @@ class SafetyNode(Node):
         latched = self.supervisor.latched
         if latched is not None:
             level, text = diagnostics.ERROR, f'latched ({latched.cause}): {latched.reason}'
+            if self.unmet:
+                text += '; emergency not followed: ' + '; '.join(self.unmet)
+        elif self.supervisor.heartbeat is not None and not self.supervisor.armed and (
+                self.supervisor.heartbeat.phase in ARMING_PHASES):
+            level, text = diagnostics.WARN, 'disarmed: a mission flies, its plan not yet heard'
         else:
             level, text = diagnostics.OK, 'armed' if self.supervisor.armed else 'disarmed'
         return [diagnostics.status('safety', level, text, values=(
-            ('armed', self.supervisor.armed), ('latched', latched is not None)))]
+            ('armed', self.supervisor.armed), ('latched', latched is not None),
+            ('emergency_followed', not self.unmet)))]
 
 
 def main(args=None):

@@ -246,3 +246,31 @@ def test_demo_mission_against_the_plant_switches_modes_and_completes(physics, ex
     assert kinds.count('mode_switched') == 3 and kinds[-1] == 'mission_complete'
     assert run.machine.phase == Phase.COMPLETE and not run.triggers
     assert ACTIVE_PHASES.isdisjoint({run.samples[-1].phase})
+
+
+def test_a_machine_that_starts_under_a_latched_supervisor_reports_its_abort_and_starts_nothing(
+        make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine = MissionMachine()                 # a respawned mission node: idle, no mission
+    feed = feeder(machine)
+    machine.safety_latch(True, 'no mission heartbeat for 3.2 s (> 3 s)', 'heartbeat_lost')
+    events = feed.run(0.0, 0.0, lambda t: 4.0)
+    assert machine.phase == Phase.ABORT and machine.abort_cause == 'heartbeat_lost'
+    assert machine.abort_reason == 'safety supervisor: no mission heartbeat for 3.2 s (> 3 s)'
+    assert [e.kind for e in events] == ['abort'] and events[0].cause == 'heartbeat_lost'
+    status = machine.status(0.0)
+    assert status.phase == Phase.ABORT and status.abort_cause == 'heartbeat_lost'
+    assert machine.command is None             # the supervisor alone commands the ascent
+    assert 'safety supervisor is latched' in machine.reset()
+    machine.safety_latch(False)
+    assert machine.reset() == ''
+    feed.run(0.1, 0.1, lambda t: 0.3)
+    assert machine.phase == Phase.IDLE
+    machine.safety_latch(True, 'operator abort', 'commanded')
+    feed.run(0.2, 0.2, lambda t: 0.3)
+    assert machine.phase == Phase.ABORT
+    machine.safety_latch(False)
+    machine.reset()
+    feed.run(0.3, 0.3, lambda t: 0.3)
+    machine.safety_latch(True, 'operator abort', 'commanded')
+    assert 'safety supervisor is latched' in machine.start(mission, plan)

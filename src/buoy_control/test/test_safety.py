@@ -243,7 +243,7 @@ def test_a_frozen_imu_blocks_the_reset_until_it_changes_and_an_unknown_reading_n
 
 
 def beat(now, phase, mission_elapsed, name=''):
-    """A heartbeat at ``now`` of a mission ``mission_elapsed`` s old."""
+    """Return a heartbeat at ``now`` of a mission ``mission_elapsed`` s old."""
     return Heartbeat(now, phase, 1.0, 0.0, mission_elapsed, name)
 
 
@@ -357,8 +357,8 @@ def test_an_emergency_the_actuators_do_not_follow_is_reported_after_their_travel
     supervisor.trigger('commanded', 'operator abort', 2.0)
     assert supervisor.emergency_unmet(2.0, world.sensors) == []
     # From +100 mL to -500 mL at 10 mL/s: 60 s, then EMERGENCY_MARGIN.
-    assert supervisor.emergency_unmet(71.0, world.sensors) == []
-    unmet = supervisor.emergency_unmet(72.5, world.sensors)
+    assert supervisor.emergency_unmet(66.5, world.sensors) == []
+    unmet = supervisor.emergency_unmet(67.5, world.sensors)
     assert len(unmet) == 1 and 'not at the emergency -500 mL' in unmet[0]
     world.sensors.on_ballast(73.0, -400e-6, -500e-6, 0, True)   # the tank's own light limit
     assert supervisor.emergency_unmet(73.0, world.sensors) == []
