@@ -5,6 +5,7 @@ It arms only on the mission's own plan, re-sends the forwarded commands while ar
 disarms when the mission completes, keeps its limits read-only and its rates live, refuses
 a reset while the mission still flies, and names an emergency that the pump does not follow.
 """
+from buoy_control.ros_io import PLAN_QOS
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionEvent,
                            MissionState, SafetyStatus, WingCommand, WingState)
 from buoy_control.ros_io import PLAN_QOS
