@@ -8,7 +8,6 @@ a reset while the mission still flies, and names an emergency that the pump does
 from buoy_control.ros_io import PLAN_QOS
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionEvent,
                            MissionState, SafetyStatus, WingCommand, WingState)
-from buoy_control.ros_io import PLAN_QOS
 from buoy_msgs.srv import AbortMission
 import pytest
 from rcl_interfaces.srv import GetParameters, SetParameters
