@@ -7,7 +7,8 @@ whose source holds the current phase; the first guard that holds fires its trans
 target ``NEXT_SEGMENT`` is the mode switch of the next segment, or COMPLETE after the last.
 Every transition yields one :class:`Event`; every step yields the :class:`Command` of the
 phase. ABORT is left only by a reset, which the node refuses while the safety supervisor
-is latched. A latched supervisor puts the machine in ABORT from any phase (a mission node
+is latched. On a stale reading the machine holds its command (see ``step``). A latched
+supervisor puts the machine in ABORT from any phase (a mission node
 respawned IDLE during an emergency ascent reports it), and no mission starts meanwhile.
 """
 from dataclasses import dataclass
@@ -18,6 +19,10 @@ from .phases import ACTIVE_PHASES, Mode, Phase, phase_name
 from .sensors import Sensors
 
 NEXT_SEGMENT = 'next_segment'
+# Phases past the self-test in which the machine acts on readings.
+FLYING_PHASES = ACTIVE_PHASES - {Phase.SELF_TEST}
+# Rows that may fire while a reading is stale: they read none.
+STALE_SAFE_GUARDS = frozenset({'abort_requested', 'mission_overtime', 'phase_overtime'})
 WING_TOLERANCE = math.radians(2.0)   # rad: a wing this close to its target has arrived
 ANSWER_TOLERANCE_ANGLE = math.radians(1.0)   # rad: servo goal equals the command
 ANSWER_TOLERANCE_VOLUME = 2e-6       # m^3: pump target equals the command
@@ -177,14 +182,24 @@ class MissionMachine:
 
     # --- the step --------------------------------------------------------------------
     def step(self, now):
-        """Fire at most one transition, then return (Command or None, [Event])."""
+        """
+        Fire at most one transition, then return (Command or None, [Event]).
+
+        While a sensor is stale in a flying phase the machine holds: it keeps its last
+        command and fires only the rows that need no reading (STALE_SAFE_GUARDS); the
+        supervisor's ``stale`` cause and the timeouts end the hold if the sensor stays away.
+        """
+        stale = self.mission is not None and self.phase in FLYING_PHASES and bool(
+            self.sensors.stale(now, vars(self.mission.limits.stale_after)))
         for transition in TRANSITIONS:
-            if self.phase in transition.source:
+            if self.phase in transition.source and (
+                    not stale or transition.guard in STALE_SAFE_GUARDS):
                 reason = getattr(self, 'guard_' + transition.guard)(now)
                 if reason:
                     self._fire(transition, reason, now)
                     break
-        command = self._control(now)
+        command = self.command if stale and self.phase in FLYING_PHASES else (
+            self._control(now))
         events, self._events = self._events, []
         return command, events
 
@@ -251,18 +266,8 @@ class MissionMachine:
 
     def self_test_failures(self, now):
         """List what keeps the pre-dive self-test from passing (empty: it passes)."""
-        s, limits = self.sensors, self.mission.limits
-        failures = [f'{name} stale' for name in s.stale(now, vars(limits.stale_after))]
-        if s.wing_error or not s.wing_torque:
-            torque = 'on' if s.wing_torque else 'off'
-            failures.append(f'wing servo error {s.wing_error} (torque {torque})')
-        if s.ballast_fault:
-            failures.append(f'pump fault {s.ballast_fault}')
-        if s.leak:
-            failures.append('leak')
-        low, high = limits.hull_pressure
-        if s.hull_pressure is not None and not low <= s.hull_pressure <= high:
-            failures.append(f'hull pressure {s.hull_pressure:.0f} Pa')
+        s = self.sensors
+        failures = [reason for _, reason in self.health(now)]
         if self.command is not None:
             if s.wing_target is None or abs(s.wing_target - self.command.wing_angle) > (
                     ANSWER_TOLERANCE_ANGLE):
@@ -271,6 +276,12 @@ class MissionMachine:
                     ANSWER_TOLERANCE_VOLUME):
                 failures.append('pump has not taken the commanded target')
         return failures
+
+    def health(self, now):
+        """Sensor and actuator health under the mission's limits: [(cause, reason)]."""
+        limits = self.mission.limits
+        return self.sensors.health(now, vars(limits.stale_after), limits.imu_frozen_after,
+                                   limits.hull_pressure)
 
     # --- guards (each returns the reason it holds, or '') ------------------------------
     def guard_start_requested(self, now):

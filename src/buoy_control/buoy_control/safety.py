@@ -15,17 +15,13 @@ import math
 
 from .machine import Command
 from .phases import ACTIVE_PHASES, MOVING_PHASES, Phase
+from .sensors import ACTUATOR_FAULT, FROZEN, HULL_PRESSURE, LEAK, STALE
 
 OVER_DEPTH = 'over_depth'
 PHASE_OVERTIME = 'phase_overtime'
 MISSION_OVERTIME = 'mission_overtime'
 STUCK = 'stuck'
 STALLED = 'stalled'
-LEAK = 'leak'
-HULL_PRESSURE = 'hull_pressure'
-STALE = 'stale'
-FROZEN = 'frozen'
-ACTUATOR_FAULT = 'actuator_fault'
 HEARTBEAT_LOST = 'heartbeat_lost'
 COMMANDED = 'commanded'
 MISSION_ABORT = 'mission_abort'
@@ -181,25 +177,9 @@ class SafetySupervisor:
 
         if s.depth is not None and s.depth > lim.max_depth:
             add(OVER_DEPTH, f'depth {s.depth:.2f} m below max_depth {lim.max_depth:g} m')
-        if s.leak:
-            add(LEAK, 'leak detected in the hull')
-        low, high = lim.hull_pressure
-        if s.hull_pressure is not None and not low <= s.hull_pressure <= high:
-            add(HULL_PRESSURE, f'hull pressure {s.hull_pressure:.0f} Pa outside '
-                f'{low:.0f}..{high:.0f} Pa')
-        stale = s.stale(now, lim.stale_after)
-        if stale:
-            add(STALE, 'stale: ' + ', '.join(f'{name} {s.age(name, now):.1f} s > '
-                                             f'{lim.stale_after[name]:g} s' for name in stale))
-        frozen = s.imu_frozen_for()
-        if frozen > lim.imu_frozen_after:
-            add(FROZEN, f'imu frozen: one reading repeated for {frozen:.1f} s > '
-                f'{lim.imu_frozen_after:g} s')
-        if s.wing_error or not s.wing_torque:
-            add(ACTUATOR_FAULT, f'wing servo hardware error {s.wing_error} '
-                f'(torque {"on" if s.wing_torque else "off"})')
-        if s.ballast_fault:
-            add(ACTUATOR_FAULT, f'ballast pump fault {s.ballast_fault}')
+        for cause, reason in s.health(now, lim.stale_after, lim.imu_frozen_after,
+                                      lim.hull_pressure):
+            add(cause, reason)
         if self.armed:
             self._motion_causes(now, s, add)
         return found

@@ -7,6 +7,12 @@ from collections import deque
 from dataclasses import dataclass
 
 SENSORS = ('depth', 'imu', 'hull', 'wing', 'ballast')
+# The causes of sensor and actuator health (the supervisor's cause names).
+LEAK = 'leak'
+HULL_PRESSURE = 'hull_pressure'
+STALE = 'stale'
+FROZEN = 'frozen'
+ACTUATOR_FAULT = 'actuator_fault'
 VELOCITY_WINDOW = 2.0   # s of depth samples in the velocity fit
 
 
@@ -40,6 +46,36 @@ class Sensors:
     def stale(self, now, stale_after):
         """Names of the sensors older than ``stale_after[name]`` (s), in SENSORS order."""
         return [name for name in SENSORS if self.age(name, now) > stale_after[name]]
+
+    def health(self, now, stale_after, imu_frozen_after, hull_pressure):
+        """
+        Every sensor or actuator health problem now, as (cause, reason) pairs.
+
+        ``stale_after``: {sensor: s}; ``imu_frozen_after``: s; ``hull_pressure``: (low,
+        high) Pa. One place for the self-test, the machine and the supervisor.
+        """
+        found = []
+        if self.leak:
+            found.append((LEAK, 'leak detected in the hull'))
+        low, high = hull_pressure
+        if self.hull_pressure is not None and not low <= self.hull_pressure <= high:
+            found.append((HULL_PRESSURE, f'hull pressure {self.hull_pressure:.0f} Pa outside '
+                          f'{low:.0f}..{high:.0f} Pa'))
+        stale = self.stale(now, stale_after)
+        if stale:
+            found.append((STALE, 'stale: ' + ', '.join(
+                f'{name} {self.age(name, now):.1f} s > {stale_after[name]:g} s'
+                for name in stale)))
+        frozen = self.imu_frozen_for()
+        if frozen > imu_frozen_after:
+            found.append((FROZEN, f'imu frozen: one reading repeated for {frozen:.1f} s > '
+                          f'{imu_frozen_after:g} s'))
+        if self.wing_error or not self.wing_torque:
+            found.append((ACTUATOR_FAULT, f'wing servo hardware error {self.wing_error} '
+                          f'(torque {"on" if self.wing_torque else "off"})'))
+        if self.ballast_fault:
+            found.append((ACTUATOR_FAULT, f'ballast pump fault {self.ballast_fault}'))
+        return found
 
     def on_depth(self, now, depth, sampled=None):
         """Take a depth (m, + down) heard at ``now``, sampled at ``sampled`` (s; None: ``now``)."""

@@ -44,7 +44,7 @@ def test_self_test_waits_for_every_sensor_and_for_the_actuators(make_mission, fe
     machine, feed = started(mission, plan, feeder)
     machine.step(0.0)
     assert machine.phase == Phase.SELF_TEST
-    assert 'depth stale' in machine.self_test_failures(0.0)
+    assert 'stale: depth inf s' in machine.self_test_failures(0.0)[0]
     feed.at(1.0, 0.4)
     machine.sensors.on_ballast(1.0, 0.0, 50e-6, 0, False)    # the pump kept an old target
     machine.step(1.0)
@@ -274,3 +274,46 @@ def test_a_machine_that_starts_under_a_latched_supervisor_reports_its_abort_and_
     feed.run(0.3, 0.3, lambda t: 0.3)
     machine.safety_latch(True, 'operator abort', 'commanded')
     assert 'safety supervisor is latched' in machine.start(mission, plan)
+
+
+def test_a_stale_depth_holds_the_machine_and_its_command_until_the_reading_returns(
+        make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 1.0, lambda t: 0.4)
+    for second in range(2, 200):
+        feed.run(second, second + 0.9, lambda t: 0.4 if machine.phase != Phase.DESCENT else 3.0)
+        if machine.phase == Phase.PARK:
+            break
+    assert machine.phase == Phase.PARK
+    held = machine.command
+    start = second + 1.0
+    s = machine.sensors
+    for index in range(300):                  # 30 s without depth, past park_time (20 s)
+        now = start + index * 0.1
+        s.on_imu(now)
+        s.on_hull(now, 100000.0, False)
+        s.on_wing(now, held.wing_angle, held.wing_angle, 0, True)
+        s.on_ballast(now, held.ballast_volume, held.ballast_volume, 0, False)
+        assert machine.step(now) == (held, []), f'acted at {now:.1f} s on a stale depth'
+    events = feed.run(start + 30.0, start + 31.0, lambda t: 3.0)
+    assert [e.to_phase for e in events] == [Phase.PROFILE_DESCENT]
+
+
+def test_the_self_test_sees_a_frozen_imu_as_the_supervisor_does(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    s = machine.sensors
+    for index in range(40):                   # 4 s of one IMU reading repeated exactly
+        now = -2.0 + 0.1 * index
+        command = machine.command
+        s.on_depth(now, 0.4)
+        s.on_imu(now, (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0))
+        s.on_hull(now, 100000.0, False)
+        if command is not None:
+            s.on_wing(now, command.wing_angle, command.wing_angle, 0, True)
+            s.on_ballast(now, command.ballast_volume, command.ballast_volume, 0, False)
+        if now >= 0.0:                        # the mission starts on an IMU frozen for 2 s
+            machine.step(now)
+    assert machine.phase == Phase.SELF_TEST
+    assert any('imu frozen' in failure for failure in machine.self_test_failures(1.9))
