@@ -44,7 +44,7 @@ def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
     assert causes == {'leak': LEAK, 'depth_unplugged': STALE, 'imu_frozen': FROZEN,
                       'servo_overload': 'actuator_fault', 'pump_stall': 'actuator_fault',
                       'driver_killed': STALE, 'mission_killed': HEARTBEAT_LOST,
-                      'over_depth': OVER_DEPTH}
+                      'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK}
     by_name = {s.name: s for s in scenarios}
     assert by_name['mission_killed'].fault == Fault(kill='mission')
     assert by_name['over_depth'].fault == Fault('plant', 'flood', 30.0, 0.8)
