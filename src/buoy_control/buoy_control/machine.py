@@ -58,6 +58,7 @@ TRANSITIONS = (
     _row(P.DESCENT, 'park_depth_reached', P.PARK),
     _row(P.RECOVERY, 'risen_in_profile', P.PARK),
     _row(P.RECOVERY, 'risen_in_hold', P.HOLD),
+    _row(P.PARK, 'grounded', P.RECOVERY),
     _row(P.PARK, 'park_time_done', P.PROFILE_DESCENT),
     _row(P.PROFILE_DESCENT, 'grounded', P.ASCENT),
     _row(P.PROFILE_DESCENT, 'profile_depth_reached', P.ASCENT),
@@ -68,6 +69,7 @@ TRANSITIONS = (
     _row(P.GLIDE_DIVE, 'band_bottom_reached', P.INFLECT),
     _row(P.GLIDE_CLIMB, 'band_top_reached_last_yo', NEXT_SEGMENT),
     _row(P.GLIDE_CLIMB, 'band_top_reached', P.INFLECT),
+    _row(P.INFLECT, 'grounded', P.GLIDE_CLIMB),
     _row(P.INFLECT, 'rising_after_dive', P.GLIDE_CLIMB),
     _row(P.INFLECT, 'sinking_after_climb', P.GLIDE_DIVE),
     _row(P.HOLD, 'grounded', P.RECOVERY),
@@ -142,6 +144,7 @@ class MissionMachine:
         self._recovery_target = None
         self._recovery_from = None
         self._hold = None
+        self._resting_since = None
 
     # --- requests from the node ------------------------------------------------------
     def start(self, mission, plan):
@@ -357,14 +360,44 @@ class MissionMachine:
         return self._wing_ready('hold')
 
     def guard_grounded(self, now):
-        """Hold (a safety event) when the depth is within bottom_margin of the bottom."""
-        bottom = self.mission.water_depth - self.mission.limits.bottom_margin
-        if self.sensors.depth is None or self.sensors.depth < bottom:
+        """
+        Hold (a safety event) on the bottom: within bottom_margin of water_depth, or resting.
+
+        Resting is the motion of a float on the bottom, which needs no chart: the ballast at
+        a heavy target (at least stall.min_buoyancy) and the buoy not descending (slower
+        than REVERSAL_SPEED down) for half the stall window, below surface_depth, while the
+        phase wants to go down (a transit down, or a depth hold above its dead band).
+        """
+        depth = self.sensors.depth
+        if depth is None:
             return ''
-        message = (f'grounded at {self.sensors.depth:.2f} m (bottom margin from '
-                   f'{self.mission.water_depth:g} m)')
+        bottom = self.mission.water_depth - self.mission.limits.bottom_margin
+        if depth >= bottom:
+            message = (f'grounded at {depth:.2f} m (bottom margin from '
+                       f'{self.mission.water_depth:g} m)')
+        elif not self._resting(now):
+            return ''
+        else:
+            message = (f'grounded at {depth:.2f} m: heavy and not descending for '
+                       f'{now - self._resting_since:.0f} s')
         self.safety_event(message, 'grounded')
         return message
+
+    def _resting(self, now):
+        """Whether the buoy has rested (heavy, not descending) for half the stall window."""
+        s, limits = self.sensors, self.mission.limits
+        heavy = s.ballast_volume is not None and s.ballast_target is not None and (
+            s.ballast_volume * self.mission.vehicle.water_density >= limits.stall.min_buoyancy
+            and abs(s.ballast_volume - s.ballast_target) < ANSWER_TOLERANCE_VOLUME)
+        wants_down = self.phase not in (Phase.PARK, Phase.HOLD) or (
+            s.depth < self._hold.target - self._hold.dead_band)
+        below_surface = s.depth > limits.surface_depth    # the bottom is not the surface
+        if not (heavy and wants_down and below_surface and self._velocity() < REVERSAL_SPEED):
+            self._resting_since = None
+            return False
+        if self._resting_since is None:
+            self._resting_since = now
+        return now - self._resting_since >= limits.stall.window / 2
 
     def _reached_going_down(self, target, next_volume, lead_factor=LEAD_FACTOR):
         depth = self.sensors.depth
@@ -494,6 +527,7 @@ class MissionMachine:
     def _enter(self, phase, source, now):
         self.phase = phase
         self._phase_start = now
+        self._resting_since = None
         vehicle = self.mission.vehicle if self.mission else None
         if phase == Phase.SELF_TEST:
             self.mission, self.plan = self._pending_mission
@@ -560,8 +594,8 @@ class MissionMachine:
     def _enter_hold(self, phase):
         v, vehicle = self.segment.values, self.mission.vehicle
         if phase == Phase.PARK:
-            target = self._recovery_target if self._recovery_from == Phase.DESCENT else (
-                v.park_depth)
+            target = (self._recovery_target
+                      if self._recovery_from in (Phase.DESCENT, Phase.PARK) else v.park_depth)
             band, reach = v.park_dead_band, vehicle.ballast_range
         else:
             target = (self._recovery_target if self._recovery_from == Phase.HOLD

@@ -145,7 +145,7 @@ def test_hold_reaches_its_depth_then_counts_its_duration(make_mission, feeder):
     machine, feed = started(mission, plan, feeder)
     feed.run(0.0, 2.0, lambda t: 0.4)
     assert machine.phase == Phase.HOLD
-    feed.run(2.1, 40.0, lambda t: 2.0)               # not there yet: the clock does not run
+    feed.run(2.1, 40.0, lambda t: 2.0 + 0.01 * t)    # not there yet: the clock does not run
     assert machine.phase == Phase.HOLD and machine.command.ballast_volume > 0
     feed.run(40.1, 71.0, lambda t: 4.0)
     assert machine.phase == Phase.COMPLETE
@@ -170,8 +170,8 @@ def test_mission_overtime_aborts(make_mission, feeder):
                                  limits='limits: {max_depth: 9.8, mission_timeout: 600}')
     machine, feed = started(mission, plan, feeder)
     feed.run(0.0, 2.0, lambda t: 0.4)
-    for second in range(2, 700, 10):     # the buoy never gets to 4 m: the hold never starts
-        feed.run(second, second + 9.9, lambda t: 2.0)
+    for second in range(2, 700, 10):     # the buoy never leaves the surface: no hold starts
+        feed.run(second, second + 9.9, lambda t: 0.4)
     assert machine.phase == Phase.ABORT and machine.abort_cause == 'mission_overtime'
 
 
@@ -317,3 +317,18 @@ def test_the_self_test_sees_a_frozen_imu_as_the_supervisor_does(make_mission, fe
             machine.step(now)
     assert machine.phase == Phase.SELF_TEST
     assert any('imu frozen' in failure for failure in machine.self_test_failures(1.9))
+
+
+@pytest.mark.parametrize('segment, phase', [
+    (ARGO_SEGMENT, Phase.DESCENT), (GLIDE_SEGMENT, Phase.GLIDE_DIVE),
+    ('  - hold: {depth: 4.0, duration: 30}\n', Phase.HOLD)])
+def test_a_heavy_buoy_that_stops_descending_is_grounded_without_a_chart(
+        make_mission, feeder, segment, phase):
+    mission, plan = make_mission(segment)       # water_depth 10 m; the bottom is at 2.5 m
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == phase
+    events = feed.run(2.1, 40.0, lambda t: min(2.5, 0.4 + 0.1 * (t - 2.0)))
+    grounded = [e for e in events if e.cause == 'grounded']
+    assert grounded and 'heavy and not descending' in grounded[0].message
+    assert machine.phase != phase and machine.phase != Phase.ABORT
