@@ -7,7 +7,9 @@ whose source holds the current phase; the first guard that holds fires its trans
 target ``NEXT_SEGMENT`` is the mode switch of the next segment, or COMPLETE after the last.
 Every transition yields one :class:`Event`; every step yields the :class:`Command` of the
 phase. ABORT is left only by a reset, which the node refuses while the safety supervisor
-is latched.
+is latched. On a stale reading the machine holds its command (see ``step``). A latched
+supervisor puts the machine in ABORT from any phase (a mission node
+respawned IDLE during an emergency ascent reports it), and no mission starts meanwhile.
 """
 from dataclasses import dataclass
 import math
@@ -17,6 +19,10 @@ from .phases import ACTIVE_PHASES, Mode, Phase, phase_name
 from .sensors import Sensors
 
 NEXT_SEGMENT = 'next_segment'
+# Phases past the self-test in which the machine acts on readings.
+FLYING_PHASES = ACTIVE_PHASES - {Phase.SELF_TEST}
+# Rows that may fire while a reading is stale: they read none.
+STALE_SAFE_GUARDS = frozenset({'abort_requested', 'mission_overtime', 'phase_overtime'})
 WING_TOLERANCE = math.radians(2.0)   # rad: a wing this close to its target has arrived
 ANSWER_TOLERANCE_ANGLE = math.radians(1.0)   # rad: servo goal equals the command
 ANSWER_TOLERANCE_VOLUME = 2e-6       # m^3: pump target equals the command
@@ -40,7 +46,7 @@ def _row(source, guard, target):
 P = Phase
 TRANSITIONS = (
     _row({P.IDLE, P.COMPLETE}, 'start_requested', P.SELF_TEST),
-    _row(ACTIVE_PHASES, 'abort_requested', P.ABORT),
+    _row(ACTIVE_PHASES | {P.IDLE, P.COMPLETE}, 'abort_requested', P.ABORT),
     _row(ACTIVE_PHASES, 'mission_overtime', P.ABORT),
     _row(ACTIVE_PHASES, 'phase_overtime', P.ABORT),
     _row(P.SELF_TEST, 'self_test_passed', P.MODE_SWITCH),
@@ -52,6 +58,7 @@ TRANSITIONS = (
     _row(P.DESCENT, 'park_depth_reached', P.PARK),
     _row(P.RECOVERY, 'risen_in_profile', P.PARK),
     _row(P.RECOVERY, 'risen_in_hold', P.HOLD),
+    _row(P.PARK, 'grounded', P.RECOVERY),
     _row(P.PARK, 'park_time_done', P.PROFILE_DESCENT),
     _row(P.PROFILE_DESCENT, 'grounded', P.ASCENT),
     _row(P.PROFILE_DESCENT, 'profile_depth_reached', P.ASCENT),
@@ -62,6 +69,7 @@ TRANSITIONS = (
     _row(P.GLIDE_DIVE, 'band_bottom_reached', P.INFLECT),
     _row(P.GLIDE_CLIMB, 'band_top_reached_last_yo', NEXT_SEGMENT),
     _row(P.GLIDE_CLIMB, 'band_top_reached', P.INFLECT),
+    _row(P.INFLECT, 'grounded', P.GLIDE_CLIMB),
     _row(P.INFLECT, 'rising_after_dive', P.GLIDE_CLIMB),
     _row(P.INFLECT, 'sinking_after_climb', P.GLIDE_DIVE),
     _row(P.HOLD, 'grounded', P.RECOVERY),
@@ -136,12 +144,15 @@ class MissionMachine:
         self._recovery_target = None
         self._recovery_from = None
         self._hold = None
+        self._resting_since = None
 
     # --- requests from the node ------------------------------------------------------
     def start(self, mission, plan):
         """Ask to fly ``mission`` (validated) with its ``plan``; returns '' or why not."""
         if self.phase not in (Phase.IDLE, Phase.COMPLETE):
             return f'a mission is running ({phase_name(self.phase)}): abort and reset it first'
+        if self.safety_latched:
+            return 'the safety supervisor is latched: reset it first (its cause must clear)'
         self._pending_mission = (mission, plan)
         return ''
 
@@ -151,6 +162,17 @@ class MissionMachine:
             return f'no mission running ({phase_name(self.phase)})'
         self._abort_request = (reason, cause)
         return ''
+
+    def safety_latch(self, latched, reason='', cause=''):
+        """
+        Take the safety supervisor's latch (safety/status).
+
+        A latch aborts whatever runs, and turns an idle or complete machine (a mission node
+        respawned during the emergency ascent) into ABORT with the supervisor's cause.
+        """
+        self.safety_latched = latched
+        if latched and self.phase != Phase.ABORT and self._abort_request is None:
+            self._abort_request = (f'safety supervisor: {reason}', cause)
 
     def reset(self):
         """Ask to leave ABORT or COMPLETE for IDLE; returns '' or why not."""
@@ -163,14 +185,24 @@ class MissionMachine:
 
     # --- the step --------------------------------------------------------------------
     def step(self, now):
-        """Fire at most one transition, then return (Command or None, [Event])."""
+        """
+        Fire at most one transition, then return (Command or None, [Event]).
+
+        While a sensor is stale in a flying phase the machine holds: it keeps its last
+        command and fires only the rows that need no reading (STALE_SAFE_GUARDS); the
+        supervisor's ``stale`` cause and the timeouts end the hold if the sensor stays away.
+        """
+        stale = self.mission is not None and self.phase in FLYING_PHASES and bool(
+            self.sensors.stale(now, vars(self.mission.limits.stale_after)))
         for transition in TRANSITIONS:
-            if self.phase in transition.source:
+            if self.phase in transition.source and (
+                    not stale or transition.guard in STALE_SAFE_GUARDS):
                 reason = getattr(self, 'guard_' + transition.guard)(now)
                 if reason:
                     self._fire(transition, reason, now)
                     break
-        command = self._control(now)
+        command = self.command if stale and self.phase in FLYING_PHASES else (
+            self._control(now))
         events, self._events = self._events, []
         return command, events
 
@@ -237,18 +269,8 @@ class MissionMachine:
 
     def self_test_failures(self, now):
         """List what keeps the pre-dive self-test from passing (empty: it passes)."""
-        s, limits = self.sensors, self.mission.limits
-        failures = [f'{name} stale' for name in s.stale(now, vars(limits.stale_after))]
-        if s.wing_error or not s.wing_torque:
-            torque = 'on' if s.wing_torque else 'off'
-            failures.append(f'wing servo error {s.wing_error} (torque {torque})')
-        if s.ballast_fault:
-            failures.append(f'pump fault {s.ballast_fault}')
-        if s.leak:
-            failures.append('leak')
-        low, high = limits.hull_pressure
-        if s.hull_pressure is not None and not low <= s.hull_pressure <= high:
-            failures.append(f'hull pressure {s.hull_pressure:.0f} Pa')
+        s = self.sensors
+        failures = [reason for _, reason in self.health(now)]
         if self.command is not None:
             if s.wing_target is None or abs(s.wing_target - self.command.wing_angle) > (
                     ANSWER_TOLERANCE_ANGLE):
@@ -257,6 +279,12 @@ class MissionMachine:
                     ANSWER_TOLERANCE_VOLUME):
                 failures.append('pump has not taken the commanded target')
         return failures
+
+    def health(self, now):
+        """Sensor and actuator health under the mission's limits: [(cause, reason)]."""
+        limits = self.mission.limits
+        return self.sensors.health(now, vars(limits.stale_after), limits.imu_frozen_after,
+                                   limits.hull_pressure)
 
     # --- guards (each returns the reason it holds, or '') ------------------------------
     def guard_start_requested(self, now):
@@ -332,14 +360,44 @@ class MissionMachine:
         return self._wing_ready('hold')
 
     def guard_grounded(self, now):
-        """Hold (a safety event) when the depth is within bottom_margin of the bottom."""
-        bottom = self.mission.water_depth - self.mission.limits.bottom_margin
-        if self.sensors.depth is None or self.sensors.depth < bottom:
+        """
+        Hold (a safety event) on the bottom: within bottom_margin of water_depth, or resting.
+
+        Resting is the motion of a float on the bottom, which needs no chart: the ballast at
+        a heavy target (at least stall.min_buoyancy) and the buoy not descending (slower
+        than REVERSAL_SPEED down) for half the stall window, below surface_depth, while the
+        phase wants to go down (a transit down, or a depth hold above its dead band).
+        """
+        depth = self.sensors.depth
+        if depth is None:
             return ''
-        message = (f'grounded at {self.sensors.depth:.2f} m (bottom margin from '
-                   f'{self.mission.water_depth:g} m)')
+        bottom = self.mission.water_depth - self.mission.limits.bottom_margin
+        if depth >= bottom:
+            message = (f'grounded at {depth:.2f} m (bottom margin from '
+                       f'{self.mission.water_depth:g} m)')
+        elif not self._resting(now):
+            return ''
+        else:
+            message = (f'grounded at {depth:.2f} m: heavy and not descending for '
+                       f'{now - self._resting_since:.0f} s')
         self.safety_event(message, 'grounded')
         return message
+
+    def _resting(self, now):
+        """Whether the buoy has rested (heavy, not descending) for half the stall window."""
+        s, limits = self.sensors, self.mission.limits
+        heavy = s.ballast_volume is not None and s.ballast_target is not None and (
+            s.ballast_volume * self.mission.vehicle.water_density >= limits.stall.min_buoyancy
+            and abs(s.ballast_volume - s.ballast_target) < ANSWER_TOLERANCE_VOLUME)
+        wants_down = self.phase not in (Phase.PARK, Phase.HOLD) or (
+            s.depth < self._hold.target - self._hold.dead_band)
+        below_surface = s.depth > limits.surface_depth    # the bottom is not the surface
+        if not (heavy and wants_down and below_surface and self._velocity() < REVERSAL_SPEED):
+            self._resting_since = None
+            return False
+        if self._resting_since is None:
+            self._resting_since = now
+        return now - self._resting_since >= limits.stall.window / 2
 
     def _reached_going_down(self, target, next_volume, lead_factor=LEAD_FACTOR):
         depth = self.sensors.depth
@@ -469,6 +527,7 @@ class MissionMachine:
     def _enter(self, phase, source, now):
         self.phase = phase
         self._phase_start = now
+        self._resting_since = None
         vehicle = self.mission.vehicle if self.mission else None
         if phase == Phase.SELF_TEST:
             self.mission, self.plan = self._pending_mission
@@ -524,7 +583,9 @@ class MissionMachine:
             self.command = Command(vehicle.argo_wing_angle, -self._volume(lift))
         elif phase in (Phase.ABORT, Phase.COMPLETE):
             self._abort_request = None
-            self.command = Command(vehicle.argo_wing_angle, vehicle.ballast_range[0])
+            # No mission (a respawned node): the supervisor alone commands the ascent.
+            self.command = vehicle and Command(vehicle.argo_wing_angle,
+                                               vehicle.ballast_range[0])
         elif phase == Phase.IDLE:
             self.command = None
             self.mission = self.plan = None
@@ -533,8 +594,8 @@ class MissionMachine:
     def _enter_hold(self, phase):
         v, vehicle = self.segment.values, self.mission.vehicle
         if phase == Phase.PARK:
-            target = self._recovery_target if self._recovery_from == Phase.DESCENT else (
-                v.park_depth)
+            target = (self._recovery_target
+                      if self._recovery_from in (Phase.DESCENT, Phase.PARK) else v.park_depth)
             band, reach = v.park_dead_band, vehicle.ballast_range
         else:
             target = (self._recovery_target if self._recovery_from == Phase.HOLD

@@ -44,7 +44,7 @@ def test_self_test_waits_for_every_sensor_and_for_the_actuators(make_mission, fe
     machine, feed = started(mission, plan, feeder)
     machine.step(0.0)
     assert machine.phase == Phase.SELF_TEST
-    assert 'depth stale' in machine.self_test_failures(0.0)
+    assert 'stale: depth inf s' in machine.self_test_failures(0.0)[0]
     feed.at(1.0, 0.4)
     machine.sensors.on_ballast(1.0, 0.0, 50e-6, 0, False)    # the pump kept an old target
     machine.step(1.0)
@@ -145,7 +145,7 @@ def test_hold_reaches_its_depth_then_counts_its_duration(make_mission, feeder):
     machine, feed = started(mission, plan, feeder)
     feed.run(0.0, 2.0, lambda t: 0.4)
     assert machine.phase == Phase.HOLD
-    feed.run(2.1, 40.0, lambda t: 2.0)               # not there yet: the clock does not run
+    feed.run(2.1, 40.0, lambda t: 2.0 + 0.01 * t)    # not there yet: the clock does not run
     assert machine.phase == Phase.HOLD and machine.command.ballast_volume > 0
     feed.run(40.1, 71.0, lambda t: 4.0)
     assert machine.phase == Phase.COMPLETE
@@ -170,8 +170,8 @@ def test_mission_overtime_aborts(make_mission, feeder):
                                  limits='limits: {max_depth: 9.8, mission_timeout: 600}')
     machine, feed = started(mission, plan, feeder)
     feed.run(0.0, 2.0, lambda t: 0.4)
-    for second in range(2, 700, 10):     # the buoy never gets to 4 m: the hold never starts
-        feed.run(second, second + 9.9, lambda t: 2.0)
+    for second in range(2, 700, 10):     # the buoy never leaves the surface: no hold starts
+        feed.run(second, second + 9.9, lambda t: 0.4)
     assert machine.phase == Phase.ABORT and machine.abort_cause == 'mission_overtime'
 
 
@@ -246,3 +246,89 @@ def test_demo_mission_against_the_plant_switches_modes_and_completes(physics, ex
     assert kinds.count('mode_switched') == 3 and kinds[-1] == 'mission_complete'
     assert run.machine.phase == Phase.COMPLETE and not run.triggers
     assert ACTIVE_PHASES.isdisjoint({run.samples[-1].phase})
+
+
+def test_a_machine_that_starts_under_a_latched_supervisor_reports_its_abort_and_starts_nothing(
+        make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine = MissionMachine()                 # a respawned mission node: idle, no mission
+    feed = feeder(machine)
+    machine.safety_latch(True, 'no mission heartbeat for 3.2 s (> 3 s)', 'heartbeat_lost')
+    events = feed.run(0.0, 0.0, lambda t: 4.0)
+    assert machine.phase == Phase.ABORT and machine.abort_cause == 'heartbeat_lost'
+    assert machine.abort_reason == 'safety supervisor: no mission heartbeat for 3.2 s (> 3 s)'
+    assert [e.kind for e in events] == ['abort'] and events[0].cause == 'heartbeat_lost'
+    status = machine.status(0.0)
+    assert status.phase == Phase.ABORT and status.abort_cause == 'heartbeat_lost'
+    assert machine.command is None             # the supervisor alone commands the ascent
+    assert 'safety supervisor is latched' in machine.reset()
+    machine.safety_latch(False)
+    assert machine.reset() == ''
+    feed.run(0.1, 0.1, lambda t: 0.3)
+    assert machine.phase == Phase.IDLE
+    machine.safety_latch(True, 'operator abort', 'commanded')
+    feed.run(0.2, 0.2, lambda t: 0.3)
+    assert machine.phase == Phase.ABORT
+    machine.safety_latch(False)
+    machine.reset()
+    feed.run(0.3, 0.3, lambda t: 0.3)
+    machine.safety_latch(True, 'operator abort', 'commanded')
+    assert 'safety supervisor is latched' in machine.start(mission, plan)
+
+
+def test_a_stale_depth_holds_the_machine_and_its_command_until_the_reading_returns(
+        make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 1.0, lambda t: 0.4)
+    for second in range(2, 200):
+        feed.run(second, second + 0.9, lambda t: 0.4 if machine.phase != Phase.DESCENT else 3.0)
+        if machine.phase == Phase.PARK:
+            break
+    assert machine.phase == Phase.PARK
+    held = machine.command
+    start = second + 1.0
+    s = machine.sensors
+    for index in range(300):                  # 30 s without depth, past park_time (20 s)
+        now = start + index * 0.1
+        s.on_imu(now)
+        s.on_hull(now, 100000.0, False)
+        s.on_wing(now, held.wing_angle, held.wing_angle, 0, True)
+        s.on_ballast(now, held.ballast_volume, held.ballast_volume, 0, False)
+        assert machine.step(now) == (held, []), f'acted at {now:.1f} s on a stale depth'
+    events = feed.run(start + 30.0, start + 31.0, lambda t: 3.0)
+    assert [e.to_phase for e in events] == [Phase.PROFILE_DESCENT]
+
+
+def test_the_self_test_sees_a_frozen_imu_as_the_supervisor_does(make_mission, feeder):
+    mission, plan = make_mission(ARGO_SEGMENT)
+    machine, feed = started(mission, plan, feeder)
+    s = machine.sensors
+    for index in range(40):                   # 4 s of one IMU reading repeated exactly
+        now = -2.0 + 0.1 * index
+        command = machine.command
+        s.on_depth(now, 0.4)
+        s.on_imu(now, (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0))
+        s.on_hull(now, 100000.0, False)
+        if command is not None:
+            s.on_wing(now, command.wing_angle, command.wing_angle, 0, True)
+            s.on_ballast(now, command.ballast_volume, command.ballast_volume, 0, False)
+        if now >= 0.0:                        # the mission starts on an IMU frozen for 2 s
+            machine.step(now)
+    assert machine.phase == Phase.SELF_TEST
+    assert any('imu frozen' in failure for failure in machine.self_test_failures(1.9))
+
+
+@pytest.mark.parametrize('segment, phase', [
+    (ARGO_SEGMENT, Phase.DESCENT), (GLIDE_SEGMENT, Phase.GLIDE_DIVE),
+    ('  - hold: {depth: 4.0, duration: 30}\n', Phase.HOLD)])
+def test_a_heavy_buoy_that_stops_descending_is_grounded_without_a_chart(
+        make_mission, feeder, segment, phase):
+    mission, plan = make_mission(segment)       # water_depth 10 m; the bottom is at 2.5 m
+    machine, feed = started(mission, plan, feeder)
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == phase
+    events = feed.run(2.1, 40.0, lambda t: min(2.5, 0.4 + 0.1 * (t - 2.0)))
+    grounded = [e for e in events if e.cause == 'grounded']
+    assert grounded and 'heavy and not descending' in grounded[0].message
+    assert machine.phase != phase and machine.phase != Phase.ABORT
