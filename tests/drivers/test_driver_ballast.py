@@ -1,5 +1,5 @@
 """
-ballast_driver against the pump-controller emulator on a real pty: moves, refusals, stall.
+ballast_driver against the pump-controller emulator on a real pty: moves, clipping, stall.
 
 One smoke test runs the executable over DDS; the others run the driver node in the test
 process and hand it commands by calling its subscription callback.
@@ -39,7 +39,7 @@ def stall_recovers(device, status, state, send, spin, wait_level):
 
 
 @pytest.mark.slow
-def test_smoke_over_dds_command_state_diagnostics_and_refusal(
+def test_smoke_over_dds_command_state_diagnostics_and_clipping(
         pump, driver, listen, diagnostics, started, spin, wait_level, ros_node):
     device, emulator = pump
     process = driver('ballast_driver', port=device.link_path, rate_hz=10.0, timeout=0.5,
@@ -55,9 +55,9 @@ def test_smoke_over_dds_command_state_diagnostics_and_refusal(
     assert state.last.header.frame_id == 'ballast_link'
     wait_level(watch, OK)
     commands.publish(BallastCommand(target_volume=400 * ML))
-    assert 'refused' in wait_level(watch, WARN).message
+    assert 'asked 400.0 mL, sent 300.0 mL' in wait_level(watch, WARN).message
     wait_level(watch, OK, timeout=6.0)
-    assert emulator.pump.target == pytest.approx(100 * ML), 'the pump never got the refused one'
+    assert emulator.pump.target == pytest.approx(300 * ML), 'clipped to the tank limit'
     assert process.poll() is None
 
 
@@ -84,18 +84,17 @@ def test_command_drives_the_volume_to_the_target(ballast_setup, spin, wait_level
     wait_level(status, OK)
 
 
-def test_beyond_the_tank_is_refused_using_the_controller_limits(ballast_setup, spin, wait_level):
+def test_beyond_the_tank_is_clipped_to_the_controller_limits(ballast_setup, spin, wait_level):
     node, _, emulator, state, status = ballast_setup
     assert spin(lambda: status.level is not None
                 and status.value('accepted_volume_ml') == '-300.0..300.0'), \
         'the accepted range is the parameters narrowed by the controller limits'
     node.on_command(BallastCommand(target_volume=400 * ML))
-    refusal = wait_level(status, WARN)
-    assert 'refused' in refusal.message and '400.0 mL' in refusal.message
-    assert status.value('errors_refused_command') == '1'
-    polled = len(state) + 3              # three pump reports after the refusal
-    assert spin(lambda: len(state) >= polled)
-    assert emulator.pump.target == 0.0, 'never clipped to the limit: the pump got nothing'
+    warning = wait_level(status, WARN)
+    assert 'ballast command clipped: asked 400.0 mL, sent 300.0 mL' in warning.message
+    assert status.value('commands_clipped') == '1'
+    assert spin(lambda: state.last.target_volume == pytest.approx(300 * ML, abs=0.1 * ML))
+    assert emulator.pump.target == pytest.approx(300 * ML), 'the tank limit, not nothing'
 
 
 def test_stall_is_an_error_with_the_fault_and_the_next_command_recovers(

@@ -1,5 +1,5 @@
 """
-wing_driver against the Dynamixel emulator on a real pty: commands, refusals, overload.
+wing_driver against the Dynamixel emulator on a real pty: commands, clipping, overload.
 
 One smoke test runs the executable over DDS; the others run the driver node in the test
 process and hand it commands by calling its subscription callback.
@@ -85,19 +85,28 @@ def test_command_moves_the_wing_at_the_requested_rate(wing_setup, spin, wait_lev
     wait_level(status, OK)
 
 
-def test_out_of_range_command_is_refused_not_clipped(wing_setup, spin, wait_level, capfd):
+def test_out_of_range_command_is_clipped_not_refused(wing_setup, spin, wait_level, capfd):
+    node, _, emulator, state, status = wing_setup
+    assert spin(lambda: len(state) > 0)
+    node.on_command(command(math.radians(100.0)))
+    warning = wait_level(status, WARN)
+    assert 'wing command clipped: asked 100.0 deg, sent 90.0 deg' in warning.message
+    assert status.value('commands_clipped') == '1'
+    assert spin(lambda: state.last.target == pytest.approx(math.radians(90.0), abs=0.002))
+    assert emulator.servo.goal == pytest.approx(math.radians(90.0), abs=0.002)
+    assert 'wing command clipped: asked 100.0 deg, sent 90.0 deg' in capfd.readouterr().err
+
+
+def test_a_command_that_is_not_finite_is_refused(wing_setup, spin, wait_level):
     node, _, emulator, state, status = wing_setup
     assert spin(lambda: len(state) > 0)
     goal_before = emulator.servo.goal
-    node.on_command(command(math.radians(100.0)))
-    refusal = wait_level(status, WARN)
-    assert 'refused' in refusal.message and '100.0 deg' in refusal.message
+    node.on_command(command(math.nan))
+    assert 'refused' in wait_level(status, WARN).message
     assert status.value('errors_refused_command') == '1'
     polled = len(state) + 3              # three servo reports after the refusal
     assert spin(lambda: len(state) >= polled)
     assert emulator.servo.goal == goal_before, 'the servo never saw the command'
-    assert state.last.target == pytest.approx(goal_before, abs=0.002)
-    assert 'wing command refused: angle 100.0 deg outside the limits' in capfd.readouterr().err
 
 
 def test_overload_is_an_error_and_the_next_command_recovers(wing_setup, spin, wait_level):

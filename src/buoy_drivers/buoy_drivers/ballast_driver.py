@@ -4,7 +4,9 @@ ballast_driver: ``ballast/command`` -> ballast-pump controller -> ``ballast/stat
 On every (re)connection the driver sets the controller's streaming rate (``rate_hz``) and
 asks for its tank limits; the accepted range is the intersection of those and the
 ``min_volume``/``max_volume`` parameters. Each streamed ``$BLST`` becomes ``ballast/state``.
-A target outside the range is refused (logged, WARN), never clipped. A pump stall or
+A target outside the range is clipped to it (counted, WARN). Commands pass the supervisor
+check and the dead-man of :mod:`buoy_drivers.actuator_driver`; the safe state is the
+lightest volume of the range (the tank's own lightest limit). A pump stall or
 over-current (latched by the controller) is an ERROR on /diagnostics and the ``fault``
 of the state; with ``recover_on_command`` the next accepted command clears the latch
 (``$BLSC,CLR``) before the new target is sent.
@@ -16,6 +18,8 @@ from buoy_msgs.msg import BallastCommand, BallastState
 from buoy_runtime.parameters import flag, floating, require
 
 from . import diagnostics, driver_base
+from .actuator_driver import ActuatorDriver
+from .command_guard import clip
 from .link import reply_of
 from .protocols import ascii_line, ballast
 
@@ -39,7 +43,7 @@ FAULT_TEXT = {BallastState.FAULT_STALL: 'pump stall (motor on, no flow)',
               BallastState.FAULT_SENSOR: 'volume sensor out of range'}
 
 
-class BallastDriver(driver_base.SerialDriverNode):
+class BallastDriver(ActuatorDriver):
     """ballast/command -> pump controller -> ballast/state."""
 
     node_name = 'ballast_driver'
@@ -51,9 +55,12 @@ class BallastDriver(driver_base.SerialDriverNode):
     polled = False
     reply_timeout = 0.3
     frame_delimiter = b'\n'
-    live_parameters = ('recover_on_command',)
+    command_topic = 'ballast/command'
+    command_type = BallastCommand
+    command_name = 'ballast command'
+    live_parameters = ActuatorDriver.guard_live_parameters + ('recover_on_command',)
 
-    device_parameters = (
+    device_parameters = ActuatorDriver.guard_parameters + (
         floating('min_volume', -500e-6,
                  'Lowest accepted ballast volume, m^3 (relative to neutral trim)', -0.01, 0.01),
         floating('max_volume', 500e-6,
@@ -63,7 +70,8 @@ class BallastDriver(driver_base.SerialDriverNode):
     )
 
     def read_device_parameters(self) -> None:
-        """Read min_volume/max_volume (m^3, min below max) and recover_on_command."""
+        """Read min_volume/max_volume (m^3, min below max), recover_on_command, the guard's."""
+        self.read_guard_parameters()
         value = self.get_parameter
         self.min_volume = value('min_volume').value
         self.max_volume = value('max_volume').value
@@ -80,9 +88,7 @@ class BallastDriver(driver_base.SerialDriverNode):
         self.limits = (self.min_volume, self.max_volume)
         self.flags = 0
         self.state_publisher = self.create_lifecycle_publisher(BallastState, 'ballast/state', 10)
-        self.command_subscription = self.create_subscription(
-            BallastCommand, 'ballast/command', self.on_command, 10)
-        return [self.state_publisher, self.command_subscription]
+        return [self.state_publisher] + self.create_guard_interfaces()
 
     # --- controller requests (I/O thread) ----------------------------------------------
     def on_connected(self) -> None:
@@ -105,17 +111,25 @@ class BallastDriver(driver_base.SerialDriverNode):
         self._request(ballast.SetTarget(target), 'set', ballast.TargetAck)
 
     # --- ROS side ----------------------------------------------------------------------
-    def on_command(self, command: BallastCommand) -> None:
-        """Send a target inside the accepted range; refuse any other."""
-        if not self.accepts_commands('ballast command'):
-            return
+    def execute(self, command: BallastCommand) -> bool:
+        """Send the target clipped to the accepted range; refuse one not finite."""
         low, high = self.limits
         target = command.target_volume
-        if not math.isfinite(target) or not low <= target <= high:
-            self.refuse('ballast command', f'target {target * 1e6:.1f} mL outside the tank '
-                        f'[{low * 1e6:.1f}, {high * 1e6:.1f}] mL')
-            return
-        self.submit(lambda: self._set_target(target))
+        if not math.isfinite(target):
+            self.refuse('ballast command', f'target {target} not finite')
+            return False
+        sent = clip(target, low, high)
+        if sent != target:
+            self.clipped(f'{target * 1e6:.1f} mL', f'{sent * 1e6:.1f} mL',
+                         f'tank {low * 1e6:.1f}..{high * 1e6:.1f} mL')
+        self.submit(lambda: self._set_target(sent))
+        return True
+
+    def safe_command(self) -> str:
+        """Send the lightest volume of the accepted range."""
+        lightest = self.limits[0]
+        self.submit(lambda: self._set_target(lightest))
+        return f'ballast to the lightest {lightest * 1e6:.1f} mL'
 
     def on_message(self, message, request, stamp) -> None:
         """Publish a reading; take the tank limits; a range error is a refusal."""
@@ -155,7 +169,8 @@ class BallastDriver(driver_base.SerialDriverNode):
         """Return the controller flags (hex) and the accepted volume range (mL)."""
         return [('flags', '%02X' % self.flags),
                 ('accepted_volume_ml',
-                 '%.1f..%.1f' % (self.limits[0] * 1e6, self.limits[1] * 1e6))]
+                 '%.1f..%.1f' % (self.limits[0] * 1e6, self.limits[1] * 1e6))
+                ] + self.guard_diagnostics()
 
 
 def main(args=None):

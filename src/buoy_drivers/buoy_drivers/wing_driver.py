@@ -4,7 +4,9 @@ wing_driver: ``wing/command`` -> Dynamixel Protocol 2.0 wing servo -> ``wing/sta
 Each poll (``rate_hz``) reads the control table from Torque Enable (64) to Present
 Position (132..135) in one Read and publishes ``wing/state``. A command inside
 [min_angle, max_angle] writes Profile Velocity (from ``max_rate``, else the parameter
-``default_rate``) and Goal Position; outside it is refused (logged, WARN), never clipped.
+``default_rate``) and Goal Position; an angle outside it is clipped to it (counted, WARN).
+Commands pass the supervisor check and the dead-man of :mod:`buoy_drivers.actuator_driver`;
+the safe state is Argo mode, alpha_w = pi/2 clipped to the limits, at ``default_rate``.
 Servo angle = alpha_w + ``angle_offset``. A hardware error (e.g. overload) is an ERROR on
 /diagnostics and shows in ``wing/state``; the servo latches it with the torque off. With
 ``recover_on_command`` the next accepted command reboots the servo, re-enables the torque
@@ -17,6 +19,8 @@ from buoy_msgs.msg import WingCommand, WingState
 from buoy_runtime.parameters import flag, floating, integer, require
 
 from . import diagnostics, driver_base
+from .actuator_driver import ActuatorDriver
+from .command_guard import clip
 from .link import reply_of
 from .protocols import dynamixel as dxl
 
@@ -36,7 +40,7 @@ def hardware_error_text(bits: int) -> str:
     return ', '.join(name for bit, name in HARDWARE_ERROR_NAMES if bits & bit) or 'none'
 
 
-class WingDriver(driver_base.SerialDriverNode):
+class WingDriver(ActuatorDriver):
     """wing/command -> Dynamixel servo -> wing/state."""
 
     node_name = 'wing_driver'
@@ -46,9 +50,13 @@ class WingDriver(driver_base.SerialDriverNode):
     default_rate_hz = 20.0
     max_rate_hz = 100.0
     reply_timeout = 0.05
-    live_parameters = ('angle_offset', 'default_rate', 'recover_on_command')
+    command_topic = 'wing/command'
+    command_type = WingCommand
+    command_name = 'wing command'
+    live_parameters = ActuatorDriver.guard_live_parameters + (
+        'angle_offset', 'default_rate', 'recover_on_command')
 
-    device_parameters = (
+    device_parameters = ActuatorDriver.guard_parameters + (
         integer('servo_id', 1, 'Dynamixel ID of the wing servo', 0, dxl.MAX_ID),
         floating('min_angle', -math.pi / 2, 'Lowest accepted alpha_w, rad', -math.pi, math.pi),
         floating('max_angle', math.pi / 2, 'Highest accepted alpha_w, rad', -math.pi, math.pi),
@@ -61,7 +69,8 @@ class WingDriver(driver_base.SerialDriverNode):
     )
 
     def read_device_parameters(self) -> None:
-        """Read the servo id, the angle limits and offset (rad, min below max) and the rates."""
+        """Read the servo id, the angle limits and offset (rad, min below max), rates, guard."""
+        self.read_guard_parameters()
         value = self.get_parameter
         self.servo_id = value('servo_id').value
         self.min_angle = value('min_angle').value
@@ -80,9 +89,7 @@ class WingDriver(driver_base.SerialDriverNode):
         """wing/state and wing/command."""
         self.hardware_error = 0
         self.state_publisher = self.create_lifecycle_publisher(WingState, 'wing/state', 10)
-        self.command_subscription = self.create_subscription(
-            WingCommand, 'wing/command', self.on_command, 10)
-        return [self.state_publisher, self.command_subscription]
+        return [self.state_publisher] + self.create_guard_interfaces()
 
     # --- servo requests (I/O thread) ---------------------------------------------------
     def _request(self, packet, kind: str) -> None:
@@ -111,28 +118,35 @@ class WingDriver(driver_base.SerialDriverNode):
         self._request(dxl.write(self.servo_id, dxl.GOAL_POSITION, goal), 'goal position')
 
     # --- ROS side ----------------------------------------------------------------------
-    def on_command(self, command: WingCommand) -> None:
-        """Move to a command inside the limits; refuse any other."""
-        if not self.accepts_commands('wing command'):
-            return
+    def execute(self, command: WingCommand) -> bool:
+        """Move to the angle clipped to the limits; refuse a command not finite or a rate < 0."""
         problem = self.check_command(command)
         if problem:
             self.refuse('wing command', problem)
-            return
+            return False
+        angle = clip(command.angle, self.min_angle, self.max_angle)
+        if angle != command.angle:
+            self.clipped(f'{math.degrees(command.angle):.1f} deg',
+                         f'{math.degrees(angle):.1f} deg',
+                         f'limits {math.degrees(self.min_angle):.1f}..'
+                         f'{math.degrees(self.max_angle):.1f} deg')
         rate = command.max_rate if command.max_rate > 0 else self.default_rate
-        self.submit(lambda: self._move(command.angle, rate))
+        self.submit(lambda: self._move(angle, rate))
+        return True
 
     def check_command(self, command: WingCommand) -> str:
         """Why the command cannot be executed, or '' if it can."""
         if not math.isfinite(command.angle) or not math.isfinite(command.max_rate):
             return f'angle {command.angle} / max_rate {command.max_rate} not finite'
-        if not self.min_angle <= command.angle <= self.max_angle:
-            return (f'angle {math.degrees(command.angle):.1f} deg outside the limits '
-                    f'[{math.degrees(self.min_angle):.1f}, '
-                    f'{math.degrees(self.max_angle):.1f}] deg')
         if command.max_rate < 0:
             return f'max_rate {command.max_rate} rad/s is negative'
         return ''
+
+    def safe_command(self) -> str:
+        """Move to Argo mode: alpha_w = pi/2 clipped to the limits, at default_rate."""
+        argo = clip(math.pi / 2, self.min_angle, self.max_angle)
+        self.submit(lambda: self._move(argo, self.default_rate))
+        return f'wings to Argo {math.degrees(argo):.1f} deg'
 
     def on_message(self, message, request, stamp) -> None:
         """Count a servo error; publish the answer to a state read."""
@@ -174,7 +188,8 @@ class WingDriver(driver_base.SerialDriverNode):
 
     def extra_diagnostics(self) -> list:
         """Return the servo's hardware errors, named."""
-        return [('hardware_error', hardware_error_text(self.hardware_error))]
+        return [('hardware_error', hardware_error_text(self.hardware_error))
+                ] + self.guard_diagnostics()
 
 
 def main(args=None):

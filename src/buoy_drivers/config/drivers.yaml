@@ -72,6 +72,8 @@ wing_driver:
     angle_offset: 0.0                # rad, servo shaft angle at alpha_w = 0
     default_rate: 1.0                # rad/s when a command has max_rate 0
     recover_on_command: true
+    deadman_timeout: 5.0             # s without a command while the supervisor is armed: safe state
+    supervisor_node: safety          # the only node whose commands execute while it is armed
 
 ballast_driver:
   ros__parameters:
@@ -88,3 +90,5 @@ ballast_driver:
     min_volume: -0.0005         # m^3 (-500 mL), narrowed by the controller's limits
     max_volume: 0.0005          # m^3 (+500 mL)
     recover_on_command: true
+    deadman_timeout: 5.0             # s without a command while the supervisor is armed: safe state
+    supervisor_node: safety          # the only node whose commands execute while it is armed
