@@ -168,9 +168,11 @@ def test_no_dead_man_while_the_supervisor_is_disarmed(
     process, emulator, state, watch = start_ballast('single_threaded', pump, actuator, listen,
                                                     diagnostics, started)
     safety = supervisor(BallastCommand, 'ballast/command')
-    safety.armed = False
     safety.command = BallastCommand(target_volume=150 * ML)
     assert spin(lambda: abs(state.last.volume - 150 * ML) < 1 * ML, timeout=10.0)
+    assert spin(lambda: value_of(watch, 'supervisor_armed') == 'True')
+    safety.armed = False                  # the mission ended: the supervisor disarms
+    assert spin(lambda: value_of(watch, 'supervisor_armed') == 'False')
     safety.silence()
     silent_from = len(watch.history)
     # /diagnostics comes at 1 Hz: four statuses span more than three dead-man timeouts
