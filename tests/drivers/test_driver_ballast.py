@@ -6,8 +6,9 @@ process and hand it commands by calling its subscription callback.
 """
 from buoy_drivers.ballast_driver import BallastDriver
 from buoy_drivers.diagnostics import ERROR, OK, WARN
-from buoy_msgs.msg import BallastCommand, BallastState
+from buoy_msgs.msg import BallastCommand, BallastState, SafetyStatus
 import pytest
+from rclpy.parameter import Parameter
 
 ML = 1e-6
 LIMITS = {'min_volume': -500 * ML, 'max_volume': 500 * ML}
@@ -102,3 +103,26 @@ def test_stall_is_an_error_with_the_fault_and_the_next_command_recovers(
     node, device, _, state, status = ballast_setup
     assert spin(lambda: len(state) > 0)
     stall_recovers(device, status, state, node.on_command, spin, wait_level)
+
+
+def test_dead_man_sends_the_tank_lightest_after_the_armed_silence(ballast_setup, spin,
+                                                                  wait_level):
+    node, _, emulator, state, status = ballast_setup
+    node.set_parameters([Parameter('deadman_timeout', value=0.5)])
+    node.on_command(BallastCommand(target_volume=100 * ML))
+    assert spin(lambda: state.last and state.last.target_volume > 99 * ML, timeout=3.0)
+    node.on_safety_status(SafetyStatus(armed=True))
+
+    def tripped():                       # this node is not spun: run its timer's check here
+        node.check_dead_man()
+        return state.last.target_volume == pytest.approx(-300 * ML, abs=0.1 * ML)
+    assert spin(tripped, timeout=5.0), 'ballast to the tank lightest, not min_volume -500 mL'
+    assert 'dead-man' in wait_level(status, ERROR).message
+    node.on_command(BallastCommand(target_volume=50 * ML))
+    assert status.level == ERROR and status.value('commands_foreign') == '1', \
+        'armed, and no publisher known: not executed'
+    node.on_safety_status(SafetyStatus(armed=False))          # a respawned supervisor
+    node.on_command(BallastCommand(target_volume=50 * ML))
+    assert spin(lambda: state.last.target_volume == pytest.approx(50 * ML, abs=0.1 * ML),
+                timeout=3.0)
+    assert status.level != ERROR and status.value('deadman_trips') == '1'

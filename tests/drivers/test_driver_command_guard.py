@@ -79,7 +79,11 @@ def supervisor(ros_node):
 
 @pytest.fixture
 def actuator(driver, processes, python):
-    """Start a driver process: ``actuator(executor, module, cls, exe, **parameters)``."""
+    """
+    Give ``actuator``: start a driver process under one executor.
+
+    Call it as ``actuator(executor, module, cls, executable, **parameters)``.
+    """
     def start(executor, module, cls, executable, **parameters):
         if executor == 'single_threaded':
             return driver(executable, **parameters)
@@ -177,7 +181,7 @@ def test_no_dead_man_while_the_supervisor_is_disarmed(
     silent_from = len(watch.history)
     # /diagnostics comes at 1 Hz: four statuses span more than three dead-man timeouts
     assert spin(lambda: len(watch.history) >= silent_from + 4, timeout=15.0)
-    assert all(dict((kv.key, kv.value) for kv in status.values)['deadman_trips'] == '0'
+    assert all({kv.key: kv.value for kv in status.values}['deadman_trips'] == '0'
                for status in watch.history)
     assert value_of(watch, 'deadman') == 'off (supervisor disarmed)'
     assert emulator.pump.target == pytest.approx(150 * ML)
