@@ -108,7 +108,8 @@ def test_stall_is_an_error_with_the_fault_and_the_next_command_recovers(
 def test_dead_man_sends_the_tank_lightest_after_the_armed_silence(ballast_setup, spin,
                                                                   wait_level):
     node, _, emulator, state, status = ballast_setup
-    node.set_parameters([Parameter('deadman_timeout', value=0.5)])
+    applied, = node.set_parameters([Parameter('deadman_timeout', value=0.5)])
+    assert applied.successful, 'deadman_timeout is applied live'
     node.on_command(BallastCommand(target_volume=100 * ML))
     assert spin(lambda: state.last and state.last.target_volume > 99 * ML, timeout=3.0)
     node.on_safety_status(SafetyStatus(armed=True))
@@ -117,7 +118,7 @@ def test_dead_man_sends_the_tank_lightest_after_the_armed_silence(ballast_setup,
         node.check_dead_man()
         return state.last.target_volume == pytest.approx(-300 * ML, abs=0.1 * ML)
     assert spin(tripped, timeout=5.0), 'ballast to the tank lightest, not min_volume -500 mL'
-    assert 'dead-man' in wait_level(status, ERROR).message
+    assert 'for 0.5 s while armed' in wait_level(status, ERROR).message
     node.on_command(BallastCommand(target_volume=50 * ML))
     assert status.level == ERROR and status.value('commands_foreign') == '1', \
         'armed, and no publisher known: not executed'
