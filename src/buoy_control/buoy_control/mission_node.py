@@ -63,7 +63,7 @@ class MissionNode(LeanEntities, Node):
         self.machine = MissionMachine()
         self.last_command = None
         self.last_command_time = None
-        self.sensor_subscriptions = ros_io.subscribe_sensors(self, self.machine.sensors)
+        self.sensor_inputs = ros_io.SensorInputs(self, self.machine.sensors)
         self.create_subscription(SafetyStatus, 'safety/status', self.on_safety, 10)
         self.state_publisher = self.create_publisher(MissionState, 'mission/state', 10)
         self.event_publisher = self.create_publisher(MissionEvent, 'mission/events', 50)
@@ -176,6 +176,7 @@ class MissionNode(LeanEntities, Node):
     # --- the step ------------------------------------------------------------------
     def step(self):
         """Step the machine now: publish its events, and the commands when new or due."""
+        self.sensor_inputs.take_polled()
         now = ros_io.seconds(self)
         command, events = self.machine.step(now)
         for event in events:

@@ -5,12 +5,16 @@ Both nodes keep their own :class:`~buoy_control.sensors.Sensors` from the driver
 (the supervisor must not depend on the mission node) and stamp readings with the time they
 arrive on the node clock (simulation time under ``use_sim_time``).
 """
+import struct
+
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionEvent,
                            WingCommand, WingState)
+from buoy_runtime.entities import PolledSubscription
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
 SENSOR_QUEUE = 10
+IMU_QUEUE = 50          # IMU messages kept between two steps: a second at 50 Hz
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 KINDS = {'mission_started': MissionEvent.KIND_MISSION_STARTED,
@@ -30,40 +34,69 @@ def seconds(node):
     return node.get_clock().now().nanoseconds * 1e-9
 
 
-def subscribe_sensors(node, sensors, on_depth=None):
+class SensorInputs:
     """
-    Subscribe ``sensors`` to depth, imu/data, hull/status, wing/state and ballast/state.
+    The drivers' topics feeding one node's :class:`~buoy_control.sensors.Sensors`.
 
-    ``on_depth()`` runs after each depth reading (the supervisor checks at once). The
-    vertical velocity is fitted on the depth readings' stamps (when the driver sampled), so
-    that a reading delayed on a loaded machine does not bend it (and a replay sees the same).
+    depth, hull/status, wing/state and ballast/state arrive through callbacks (``on_depth()``
+    runs after each depth reading: the supervisor checks at once). The IMU's 50 Hz serve only
+    its freshness and the frozen check, so they are taken in the node's own step
+    (:meth:`take_polled`): no executor wake-up per message. The vertical velocity is fitted
+    on the depth readings' stamps (when the driver sampled), so that a reading delayed on a
+    loaded machine does not bend it (and a replay sees the same).
     """
-    def depth(message):
-        stamp = message.header.stamp
-        sensors.on_depth(seconds(node), message.depth, stamp.sec + stamp.nanosec * 1e-9)
-        if on_depth is not None:
-            on_depth()
 
-    def imu(message):
-        q, w = message.orientation, message.angular_velocity
-        sensors.on_imu(seconds(node), (q.x, q.y, q.z, q.w, w.x, w.y, w.z))
+    def __init__(self, node, sensors, on_depth=None):
+        self.node = node
+        self.sensors = sensors
 
-    def hull(message):
-        sensors.on_hull(seconds(node), message.internal_pressure, message.leak)
+        def depth(message):
+            stamp = message.header.stamp
+            sensors.on_depth(seconds(node), message.depth, stamp.sec + stamp.nanosec * 1e-9)
+            if on_depth is not None:
+                on_depth()
 
-    def wing(message):
-        sensors.on_wing(seconds(node), message.angle, message.target, message.hardware_error,
-                        message.torque_enabled)
+        def hull(message):
+            sensors.on_hull(seconds(node), message.internal_pressure, message.leak)
 
-    def ballast(message):
-        sensors.on_ballast(seconds(node), message.volume, message.target_volume, message.fault,
-                           message.at_limit)
+        def wing(message):
+            sensors.on_wing(seconds(node), message.angle, message.target,
+                            message.hardware_error, message.torque_enabled)
 
-    return [node.create_subscription(Depth, 'depth', depth, SENSOR_QUEUE),
-            node.create_subscription(Imu, 'imu/data', imu, SENSOR_QUEUE),
+        def ballast(message):
+            sensors.on_ballast(seconds(node), message.volume, message.target_volume,
+                               message.fault, message.at_limit)
+
+        self.imu = PolledSubscription(node, Imu, 'imu/data', IMU_QUEUE, raw=True)
+        self.subscriptions = [
+            node.create_subscription(Depth, 'depth', depth, SENSOR_QUEUE),
             node.create_subscription(HullStatus, 'hull/status', hull, SENSOR_QUEUE),
             node.create_subscription(WingState, 'wing/state', wing, SENSOR_QUEUE),
             node.create_subscription(BallastState, 'ballast/state', ballast, SENSOR_QUEUE)]
+
+    def take_polled(self) -> None:
+        """Feed the IMU messages that arrived since the last step, heard now."""
+        now = seconds(self.node)
+        for data in self.imu.take():
+            self.sensors.on_imu(now, imu_reading(data))
+
+
+def imu_reading(cdr: bytes) -> tuple:
+    """
+    Return (orientation x, y, z, w, angular velocity x, y, z) of a serialized sensor_msgs/Imu.
+
+    Read in place from the CDR bytes (no message is built: the IMU's 50 Hz reach two nodes).
+    After the 4-byte encapsulation header: the stamp (two 32-bit words), frame_id (a 32-bit
+    length, then that many bytes with its NUL), padding to 8 bytes from the header's end,
+    orientation (4 doubles), its covariance (9), then angular_velocity (3).
+    """
+    order = '<' if cdr[1] == 1 else '>'
+    (length,) = struct.unpack_from(order + 'I', cdr, 12)
+    body = 12 + length                       # bytes of the body before orientation
+    orientation = 4 + body + (-body % 8)
+    q = struct.unpack_from(order + '4d', cdr, orientation)
+    w = struct.unpack_from(order + '3d', cdr, orientation + 13 * 8)
+    return q + w
 
 
 def command_messages(node, command, wing_rate):

@@ -80,7 +80,7 @@ class SafetyNode(LeanEntities, Node):
         self.last_sent = float('-inf')
         self.forwarded = {}             # publisher -> the last command it forwarded
         self.unmet = []                 # what has not followed the emergency command
-        self.sensor_subscriptions = ros_io.subscribe_sensors(self, self.sensors, self.check)
+        self.sensor_inputs = ros_io.SensorInputs(self, self.sensors, self.check)
         self.wing_publisher = self.create_publisher(WingCommand, 'wing/command', 10)
         self.ballast_publisher = self.create_publisher(BallastCommand, 'ballast/command', 10)
         self.status_publisher = self.create_publisher(SafetyStatus, 'safety/status', 10)
@@ -211,6 +211,7 @@ class SafetyNode(LeanEntities, Node):
     # --- checks ----------------------------------------------------------------------
     def check(self):
         """Run the checks now; latch on a trigger; escalate an emergency not followed."""
+        self.sensor_inputs.take_polled()
         now = ros_io.seconds(self)
         if not now:
             return      # simulation time that has not begun

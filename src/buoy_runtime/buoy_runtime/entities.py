@@ -64,11 +64,13 @@ class PolledSubscription:
     A subscription of ``node`` that no executor dispatches: :meth:`take` returns what arrived.
 
     It is on the DDS graph like any other (``ros2 topic info`` lists it); ``depth`` bounds
-    what it keeps between two takes (the oldest are dropped beyond it).
+    what it keeps between two takes (the oldest are dropped beyond it). With ``raw`` it
+    returns the serialized CDR bytes, not messages.
     """
 
-    def __init__(self, node, msg_type, topic: str, depth: int):
+    def __init__(self, node, msg_type, topic: str, depth: int, raw: bool = False):
         self.msg_type = msg_type
+        self.raw = raw
         with node.handle:
             self._handle = rclpy_implementation.Subscription(
                 node.handle, msg_type, topic, QoSProfile(depth=depth).get_c_qos_profile())
@@ -79,7 +81,7 @@ class PolledSubscription:
         taken = []
         with self._handle:
             while len(taken) < self.depth:
-                pair = self._handle.take_message(self.msg_type, False)
+                pair = self._handle.take_message(self.msg_type, self.raw)
                 if pair is None:
                     break
                 taken.append(pair[0])
