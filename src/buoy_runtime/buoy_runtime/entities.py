@@ -20,6 +20,7 @@ import inspect
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.qos import QoSProfile
+from rclpy.type_support import check_is_valid_msg_type
 
 _TWO_ARGUMENTS = inspect.Signature([
     inspect.Parameter('message', inspect.Parameter.POSITIONAL_ONLY),
@@ -69,6 +70,7 @@ class PolledSubscription:
     """
 
     def __init__(self, node, msg_type, topic: str, depth: int, raw: bool = False):
+        check_is_valid_msg_type(msg_type)     # also loads its type support, as rclpy does
         self.msg_type = msg_type
         self.raw = raw
         with node.handle:

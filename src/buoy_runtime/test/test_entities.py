@@ -5,7 +5,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
-from std_msgs.msg import String
+from std_msgs.msg import Int64, String
 
 
 class LeanNode(LeanEntities, Node):
@@ -62,19 +62,20 @@ def test_a_polled_subscription_is_never_dispatched_and_takes_what_arrived(contex
     executor = EventsExecutor(context=context)
     executor.add_node(node)
     try:
-        polled = PolledSubscription(node, String, 'polled_test', depth=5)
-        publisher = node.create_publisher(String, 'polled_test', 10)
+        # A type nothing else here has used: its type support is loaded by the subscription.
+        polled = PolledSubscription(node, Int64, 'polled_test', depth=5)
+        publisher = node.create_publisher(Int64, 'polled_test', 10)
         assert wait_until(lambda: publisher.get_subscription_count() == 1, timeout=10)
         for number in range(8):
-            publisher.publish(String(data=str(number)))
+            publisher.publish(Int64(data=number))
         executor.spin_once(timeout_sec=0.1)          # nothing for the executor to run
         takes = []
 
         def took_the_last():
             takes.append(polled.take())
-            return takes[-1] and takes[-1][-1].data == '7'
+            return takes[-1] and takes[-1][-1].data == 7
         assert wait_until(took_the_last, timeout=10)
-        numbers = [int(m.data) for take in takes for m in take]
+        numbers = [m.data for take in takes for m in take]
         assert numbers == sorted(set(numbers)) and all(len(take) <= 5 for take in takes)
         assert polled.take() == []
         polled.destroy()
