@@ -202,10 +202,17 @@ class DeviceLink:
 
     def poll_clock_moved(self, *_jump) -> None:
         """
-        Tell the I/O thread that ``poll_clock`` advanced (any thread): a poll may be due.
+        Tell the I/O thread that ``poll_clock`` moved (any thread); it wakes if a poll is due.
 
-        Fit to be a clock's jump callback (the jump it is given is not needed).
+        Fit to be a clock's jump callback (the jump it is given is not needed). Every /clock
+        message calls it: the thread wakes only when the next poll has fallen due, or the
+        clock went back (a stale ``_next_poll`` read here costs one turn at most).
         """
+        next_poll = self._next_poll
+        if next_poll is not None and self.poll_period is not None:
+            now = self.poll_clock()
+            if next_poll - self.poll_period <= now < next_poll:
+                return
         self._wake()
 
     def _wake(self) -> None:

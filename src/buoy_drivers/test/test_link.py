@@ -371,3 +371,18 @@ def test_polls_on_a_fast_foreign_clock_keep_their_rate(make_link, pty, wait_unti
     assert wait_until(lambda: device.polls - polls >= 0.8 * 250, timeout=5), \
         f'{device.polls - polls} polls in 5 s of a 50 Hz schedule'
     assert device.polls - polls <= 251
+
+
+def test_a_clock_tick_before_the_next_poll_does_not_wake_the_thread(make_link, pty, wait_until):
+    clock = [0.0]
+    link, device = make_link(port=pty.link_path, poll_period=1.0, poll_clock=lambda: clock[0])
+    assert wait_until(lambda: device.polls == 1, timeout=5)
+    assert wait_until(lambda: not link.pending, timeout=5)      # the first poll timed out
+    turns = link.counters.turns
+    for _ in range(50):                 # ticks within the period: nothing falls due
+        clock[0] += 0.01
+        link.poll_clock_moved()
+    assert link.counters.turns - turns < 5, 'woken by ticks with nothing due'
+    clock[0] = 1.0                      # the next poll's time
+    link.poll_clock_moved()
+    assert wait_until(lambda: device.polls == 2, timeout=5)
