@@ -222,13 +222,8 @@ class Runner:
         while True:
             reply = self.call(Trigger, 'safety/reset', Trigger.Request())
             if reply.success or reply.message == 'not latched':
-                if fault.kill == 'mission':
-                    if not self.wait(lambda: self.state is not None
-                                     and self.state.phase == Phase.IDLE,
-                                     wall_timeout=SERVICE_TIMEOUT):
-                        raise Stopped('the respawned mission node did not come up idle')
-                    break
-                # The mission's own abort, still on its way, may latch safety again
+                # The mission's own abort (or, for a respawned mission node, the supervisor's
+                # latch it took at start), still on its way, may latch safety again
                 # (mission_abort) and the mission refuses: then both are reset once more.
                 reply = self.call(Trigger, 'mission/reset', Trigger.Request())
                 if reply.success:

@@ -131,12 +131,15 @@ class SafetySupervisor:
         Take a MissionState: arm on a flying mission whose plan is here, disarm on its end.
 
         A mission node that comes back IDLE while its mission flew has lost it: that is a
-        ``heartbeat_lost`` cause (the mission node restarted), not the end of the mission.
+        ``heartbeat_lost`` cause (the mission node restarted), not the end of the mission,
+        until the node reports ABORT (it has taken the latch; a reset may then follow).
         """
         if beat.phase != self._phase:
             if self.armed and beat.phase == Phase.IDLE and self._phase in ACTIVE_PHASES:
                 self._mission_lost = (f'mission node restarted: {self._phase.name.lower()} '
                                       'became idle')
+            elif beat.phase == Phase.ABORT:
+                self._mission_lost = ''
             self._phase = beat.phase
             self._depths.clear()
             self._slow_since = None

@@ -325,13 +325,16 @@ def test_a_gap_in_the_depth_history_restarts_the_stuck_window():
     assert world.supervisor.latched.cause == STUCK
 
 
-def test_a_mission_node_that_comes_back_idle_mid_mission_is_a_lost_heartbeat():
+def test_a_mission_node_back_idle_mid_mission_is_a_lost_heartbeat_until_it_reports_abort():
     world = World()
     world.run(0.0, 5.0)
     world.phase = Phase.IDLE
     world.run(5.1, 6.0)
     latched = world.supervisor.latched
     assert latched.cause == HEARTBEAT_LOST and 'mission node restarted' in latched.reason
+    world.phase = Phase.ABORT                  # the respawned node has taken the latch
+    world.run(6.1, 7.0)
+    assert world.supervisor.reset(7.0, world.sensors) == ''
 
 
 def test_reset_is_refused_while_the_heartbeat_is_lost_or_the_mission_still_flies():
