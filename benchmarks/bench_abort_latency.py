@@ -2,8 +2,9 @@
 Abort latency: a triggering sensor message to the emergency command on ``ballast/command``.
 
 Measured path: the installed safety node (buoy_control), on wall time, armed by a mission
-heartbeat (``mission/state`` in the hold phase) that this process publishes with every
-sensor topic at SENSOR_HZ, so no cause holds. Then one triggering message:
+plan (``mission/plan``: buoy_control's ``hold_at_depth.yaml``) and heartbeat (``mission/state``
+in the hold phase) that this process publishes with every sensor topic at SENSOR_HZ, so no
+cause holds. Then one triggering message:
 
 - ``depth`` below max_depth: the supervisor checks at once, on the depth reading;
 - ``hull/status`` with the leak contact wet: seen at the next of its periodic checks
@@ -11,30 +12,35 @@ sensor topic at SENSOR_HZ, so no cause holds. Then one triggering message:
 
 Latency: from the monotonic time just before the triggering message is published to the
 arrival of the first ``ballast/command`` here (nothing else commands the pump in this
-bench, so any command is the emergency ascent). Then the cause clears, ``safety/reset``
-(asked again until the supervisor has heard the clear) disarms, the next heartbeat re-arms,
-and the next sample starts.
+bench, so any command is the emergency ascent). Then the heartbeat says abort, as the mission
+node's does, the cause clears, ``safety/reset`` (asked again until the supervisor has heard
+the clear) disarms, the next hold heartbeat re-arms, and the next sample starts.
 
 Reference, measured in the same run: one raw DDS hop between two processes (the closed-loop
 benchmark's). The abort path is one hop in, one hop out, and the supervisor between.
 """
 import math
+import pathlib
 import random
 import sys
 import time
 
+from ament_index_python.packages import get_package_share_directory
+
 from bench_closed_loop import raw_hop, start, stop
+from buoy_control.ros_io import PLAN_QOS
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionState,
                            SafetyStatus, WingState)
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from report import LOWER, median_p99, report
 from sensor_msgs.msg import Imu
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 SAMPLES = 80            # aborts measured per cause
 SENSOR_HZ = 10.0        # healthy readings and heartbeats per second
-MAX_DEPTH = 9.0         # m, the safety node's default max_depth
+MAX_DEPTH = 9.0         # m, the max_depth of hold_at_depth.yaml
 HEALTHY_DEPTH = 2.0     # m
 HULL_PRESSURE = 100000.0  # Pa, inside the default 80..110 kPa
 READY_TIMEOUT = 60.0    # s for the safety node to come up and arm
@@ -50,6 +56,7 @@ class Bench:
         self.depth, self.leak = HEALTHY_DEPTH, False
         self.commands, self.status = [], None
         self.readings = 0
+        self.phase = MissionState.PHASE_HOLD
         self.publishers = {name: node.create_publisher(kind, name, 10) for name, kind in (
             ('depth', Depth), ('imu/data', Imu), ('hull/status', HullStatus),
             ('wing/state', WingState), ('ballast/state', BallastState),
@@ -59,6 +66,10 @@ class Bench:
         self.reset_client = node.create_client(Trigger, 'safety/reset')
         node.create_timer(1.0 / SENSOR_HZ, self.publish_healthy)
         self.started = time.monotonic()
+        mission = pathlib.Path(get_package_share_directory('buoy_control'), 'missions',
+                               'hold_at_depth.yaml')
+        self.plan_publisher = node.create_publisher(String, 'mission/plan', PLAN_QOS)
+        self.plan_publisher.publish(String(data=mission.read_text()))
 
     def on_command(self, _message):
         self.commands.append(time.monotonic())
@@ -87,7 +98,7 @@ class Bench:
         self.publishers['ballast/state'].publish(BallastState())
         elapsed = time.monotonic() - self.started
         self.publishers['mission/state'].publish(MissionState(
-            phase=MissionState.PHASE_HOLD, phase_elapsed=elapsed, mission_elapsed=elapsed))
+            phase=self.phase, phase_elapsed=elapsed, mission_elapsed=elapsed))
 
     def armed(self):
         return self.status is not None and self.status.armed and not self.status.latched
@@ -121,10 +132,12 @@ def measure(executor, bench, trigger, clear) -> list:
             print(f'no emergency command: {bench.status}', file=sys.stderr)
             break
         latencies.append(bench.commands[count] - sent)
+        bench.phase = MissionState.PHASE_ABORT      # the mission takes the abort
         clear()
         if not spin_until(executor, lambda: reset_safety(executor, bench), SAMPLE_TIMEOUT):
             print(f'not reset: {bench.status}', file=sys.stderr)
             break
+        bench.phase = MissionState.PHASE_HOLD
         bench.status = None         # armed again only by a status sent after the reset
     return latencies
 
