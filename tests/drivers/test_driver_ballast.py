@@ -90,6 +90,8 @@ def test_beyond_the_tank_is_clipped_to_the_controller_limits(ballast_setup, spin
     assert spin(lambda: status.level is not None
                 and status.value('accepted_volume_ml') == '-300.0..300.0'), \
         'the accepted range is the parameters narrowed by the controller limits'
+    assert spin(lambda: len(state) > 0 and (state.last.min_volume, state.last.max_volume)
+                == pytest.approx((-300 * ML, 300 * ML))), 'the state reports the accepted range'
     node.on_command(BallastCommand(target_volume=400 * ML))
     warning = wait_level(status, WARN)
     assert 'ballast command clipped: asked 400.0 mL, sent 300.0 mL' in warning.message

@@ -95,6 +95,8 @@ def test_out_of_range_command_is_clipped_not_refused(wing_setup, spin, wait_leve
     assert spin(lambda: state.last.target == pytest.approx(math.radians(90.0), abs=0.002))
     assert emulator.servo.goal == pytest.approx(math.radians(90.0), abs=0.002)
     assert 'wing command clipped: asked 100.0 deg, sent 90.0 deg' in capfd.readouterr().err
+    assert (state.last.min_angle, state.last.max_angle) == pytest.approx(
+        (math.radians(-90.0), math.radians(90.0))), 'the state reports the accepted range'
 
 
 def test_a_command_that_is_not_finite_is_refused(wing_setup, spin, wait_level):

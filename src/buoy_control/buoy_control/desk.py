@@ -108,7 +108,7 @@ def fly(mission, plan, t_end, plant=None, on_step=None, control_period=0.1):
             if latched is not None and machine.phase in ACTIVE_PHASES:
                 machine.abort(latched.reason, latched.cause)
             if supervisor.latched is not None:
-                command = supervisor.emergency_command()
+                command = supervisor.emergency_command(sensors)
             if command is not None:
                 plant.command_wing(command.wing_angle)
                 plant.command_ballast(command.ballast_volume)

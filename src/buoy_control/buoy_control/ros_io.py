@@ -61,11 +61,13 @@ class SensorInputs:
 
         def wing(message):
             sensors.on_wing(seconds(node), message.angle, message.target,
-                            message.hardware_error, message.torque_enabled)
+                            message.hardware_error, message.torque_enabled,
+                            (message.min_angle, message.max_angle))
 
         def ballast(message):
             sensors.on_ballast(seconds(node), message.volume, message.target_volume,
-                               message.fault, message.at_limit)
+                               message.fault, message.at_limit,
+                               (message.min_volume, message.max_volume))
 
         self.imu = PolledSubscription(node, Imu, 'imu/data', IMU_QUEUE, raw=True)
         self.subscriptions = [

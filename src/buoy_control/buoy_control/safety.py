@@ -283,9 +283,22 @@ class SafetySupervisor:
         self._disarm()
         return ''
 
-    def emergency_command(self):
-        """Maximum positive buoyancy, wings to Argo mode."""
-        return Command(self.limits.argo_wing_angle, self.limits.lightest_volume)
+    def emergency_command(self, sensors=None):
+        """
+        Maximum positive buoyancy, wings to Argo mode, from what the devices report.
+
+        The ballast goes to the tank's own lightest limit and the wings to the Argo angle
+        clipped to the servo's range, once ``sensors`` has heard them; until then (or with
+        no ``sensors``) to the plan's lightest ``ballast_range`` and ``argo_wing_angle``.
+        """
+        lim = self.limits
+        volume, angle = lim.lightest_volume, lim.argo_wing_angle
+        if sensors is not None and sensors.ballast_limits is not None:
+            volume = sensors.ballast_limits[0]
+        if sensors is not None and sensors.wing_limits is not None:
+            low, high = sensors.wing_limits
+            angle = min(max(angle, low), high)
+        return Command(angle, volume)
 
     def emergency_unmet(self, now, sensors):
         """
@@ -298,7 +311,7 @@ class SafetySupervisor:
         """
         if self.latched is None:
             return []
-        lim, target = self.limits, self.emergency_command()
+        lim, target = self.limits, self.emergency_command(sensors)
         volume, angle = sensors.ballast_volume, sensors.wing_angle
         if self._emergency is None:
             ballast_time = (abs(volume - target.ballast_volume) / lim.pump_rate

@@ -132,9 +132,9 @@ class SafetyNode(LeanEntities, Node):
             self.forwarded[self.ballast_publisher] = command
 
     def send_emergency(self, now):
-        """Publish the emergency commands (wing and ballast to ascend)."""
-        wing, ballast = ros_io.command_messages(self, self.supervisor.emergency_command(),
-                                                self.supervisor.limits.wing_rate)
+        """Publish the emergency commands (wing and ballast to ascend, in the devices' range)."""
+        command = self.supervisor.emergency_command(self.sensors)
+        wing, ballast = ros_io.command_messages(self, command, self.supervisor.limits.wing_rate)
         self.wing_publisher.publish(wing)
         self.ballast_publisher.publish(ballast)
         self.last_sent = now

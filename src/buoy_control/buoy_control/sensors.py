@@ -29,6 +29,8 @@ class Sensors:
     ballast_target: float = None    # m^3, the target the pump reports
     ballast_fault: int = 0          # BallastState.FAULT_*
     ballast_at_limit: bool = False
+    ballast_limits: tuple = None    # (lightest, heaviest) m^3 the driver accepts; None: unknown
+    wing_limits: tuple = None       # (lowest, highest) rad the servo accepts; None: unknown
     hull_pressure: float = None     # Pa, internal, absolute
     leak: bool = False
 
@@ -110,17 +112,36 @@ class Sensors:
         self.hull_pressure, self.leak = pressure, leak
         self.heard['hull'] = now
 
-    def on_wing(self, now, angle, target, hardware_error, torque_enabled):
-        """Take the wing angle and target (rad) and its servo state."""
+    def on_wing(self, now, angle, target, hardware_error, torque_enabled, limits=None):
+        """
+        Take the wing angle and target (rad) and its servo state.
+
+        ``limits``: the servo's (lowest, highest) rad; None or an empty range: not reported
+        (the last reported range is kept).
+        """
         self.wing_angle, self.wing_target = angle, target
         self.wing_error, self.wing_torque = hardware_error, torque_enabled
+        self.wing_limits = _range(limits, self.wing_limits)
         self.heard['wing'] = now
 
-    def on_ballast(self, now, volume, target, fault, at_limit):
-        """Take the ballast volume and target (m^3), fault and limit flag."""
+    def on_ballast(self, now, volume, target, fault, at_limit, limits=None):
+        """
+        Take the ballast volume and target (m^3), fault and limit flag.
+
+        ``limits``: the tank's (lightest, heaviest) m^3 the driver accepts; None or an empty
+        range: not reported (the last reported range is kept).
+        """
         self.ballast_volume, self.ballast_target = volume, target
         self.ballast_fault, self.ballast_at_limit = fault, at_limit
+        self.ballast_limits = _range(limits, self.ballast_limits)
         self.heard['ballast'] = now
+
+
+def _range(reported, known):
+    """Return ``reported`` as (low, high) if it is a range (low below high), else ``known``."""
+    if reported is None or not reported[0] < reported[1]:
+        return known
+    return tuple(reported)
 
 
 class VerticalVelocity:

@@ -214,6 +214,33 @@ def test_emergency_command_is_full_lift_wings_to_argo():
     assert command.ballast_volume == -500e-6 and command.wing_angle == pytest.approx(math.pi / 2)
 
 
+def test_emergency_command_takes_the_tanks_lightest_limit_and_the_servos_range():
+    supervisor = SafetySupervisor(dataclasses.replace(LIMITS, lightest_volume=-800e-6))
+    sensors = Sensors()
+    command = supervisor.emergency_command(sensors)             # nothing reported yet
+    assert command.ballast_volume == -800e-6 and command.wing_angle == pytest.approx(math.pi / 2)
+    sensors.on_ballast(1.0, 0.0, 0.0, 0, False, (-400e-6, 450e-6))   # smaller than the file's
+    sensors.on_wing(1.0, 0.0, 0.0, 0, True, (-1.2, 1.4))             # a servo short of pi/2
+    command = supervisor.emergency_command(sensors)
+    assert command.ballast_volume == -400e-6 and command.wing_angle == 1.4
+    sensors.on_ballast(2.0, 0.0, 0.0, 0, False, (0.0, 0.0))          # a state with no range
+    assert supervisor.emergency_command(sensors).ballast_volume == -400e-6
+
+
+def test_an_emergency_at_the_tanks_reported_limit_is_followed():
+    world = World()
+    world.supervisor.set_limits(dataclasses.replace(LIMITS, lightest_volume=-800e-6))
+    world.run(0.0, 2.0)
+    world.supervisor.trigger('commanded', 'operator abort', 2.0)
+    world.sensors.on_ballast(2.0, 100e-6, 100e-6, 0, False, (-400e-6, 450e-6))
+    assert world.supervisor.emergency_unmet(2.0, world.sensors) == []
+    # From +100 mL to the tank's -400 mL at 10 mL/s: 50 s, then EMERGENCY_MARGIN.
+    unmet = world.supervisor.emergency_unmet(57.5, world.sensors)
+    assert len(unmet) == 1 and 'not at the emergency -400 mL' in unmet[0]
+    world.sensors.on_ballast(58.0, -400e-6, -400e-6, 0, False, (-400e-6, 450e-6))
+    assert world.supervisor.emergency_unmet(58.0, world.sensors) == []
+
+
 def test_resting_on_the_bottom_or_floating_is_not_a_stall():
     for depth in (9.8, 0.3):
         world = World()

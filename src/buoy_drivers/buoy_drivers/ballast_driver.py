@@ -3,7 +3,8 @@ ballast_driver: ``ballast/command`` -> ballast-pump controller -> ``ballast/stat
 
 On every (re)connection the driver sets the controller's streaming rate (``rate_hz``) and
 asks for its tank limits; the accepted range is the intersection of those and the
-``min_volume``/``max_volume`` parameters. Each streamed ``$BLST`` becomes ``ballast/state``.
+``min_volume``/``max_volume`` parameters. Each streamed ``$BLST`` becomes ``ballast/state``,
+which carries that range (``min_volume``/``max_volume``).
 A target outside the range is clipped to it (counted, WARN). Commands pass the supervisor
 check and the dead-man of :mod:`buoy_drivers.actuator_driver`; the safe state is the
 lightest volume of the range (the tank's own lightest limit). A pump stall or
@@ -150,7 +151,11 @@ class BallastDriver(ActuatorDriver):
                                           throttle_duration_sec=5.0)
 
     def publish_state(self, reading, stamp) -> None:
-        """ballast/state of a reading; a latched pump fault is an ERROR on /diagnostics."""
+        """
+        ballast/state of a reading with the accepted range; a latched pump fault is an ERROR.
+
+        The range is the one commands are clipped to (the tank's limits once reported).
+        """
         self.flags = reading.flags
         fault = fault_of(reading.flags)
         if fault == BallastState.FAULT_NONE:
@@ -159,8 +164,8 @@ class BallastDriver(ActuatorDriver):
             where = ' at a tank limit' if reading.at_limit else ''
             self.status.set_fault(FAULT_PUMP, FAULT_TEXT[fault] + where)
         state = BallastState(volume=reading.volume, target_volume=reading.target,
-                             flow_rate=reading.flow_rate,
-                             at_limit=reading.at_limit, fault=fault)
+                             flow_rate=reading.flow_rate, at_limit=reading.at_limit,
+                             min_volume=self.limits[0], max_volume=self.limits[1], fault=fault)
         state.header.stamp = stamp
         state.header.frame_id = self.frame_id
         self.state_publisher.publish(state)

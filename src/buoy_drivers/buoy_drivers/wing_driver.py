@@ -2,7 +2,8 @@
 wing_driver: ``wing/command`` -> Dynamixel Protocol 2.0 wing servo -> ``wing/state``.
 
 Each poll (``rate_hz``) reads the control table from Torque Enable (64) to Present
-Position (132..135) in one Read and publishes ``wing/state``. A command inside
+Position (132..135) in one Read and publishes ``wing/state`` (with the accepted range
+``min_angle``/``max_angle``). A command inside
 [min_angle, max_angle] writes Profile Velocity (from ``max_rate``, else the parameter
 ``default_rate``) and Goal Position; an angle outside it is clipped to it (counted, WARN).
 Commands pass the supervisor check and the dead-man of :mod:`buoy_drivers.actuator_driver`;
@@ -163,7 +164,7 @@ class WingDriver(ActuatorDriver):
         self.publish_state(message.params, stamp)
 
     def publish_state(self, block: bytes, stamp) -> None:
-        """wing/state of a control table block; a hardware error is an ERROR on /diagnostics."""
+        """wing/state of a control table block and the accepted range; a hardware error: ERROR."""
         def item(control):
             address, size = control
             offset = address - BLOCK_START
@@ -184,6 +185,7 @@ class WingDriver(ActuatorDriver):
         state.moving = bool(item(dxl.MOVING))
         state.torque_enabled = bool(item(dxl.TORQUE_ENABLE))
         state.hardware_error = self.hardware_error
+        state.min_angle, state.max_angle = self.min_angle, self.max_angle
         self.state_publisher.publish(state)
 
     def extra_diagnostics(self) -> list:
