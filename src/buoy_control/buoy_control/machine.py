@@ -249,8 +249,8 @@ class MissionMachine:
     def _volume(self, net_buoyancy):
         return self.mission.buoyancy_volume(net_buoyancy)
 
-    def _velocity(self):
-        return self.sensors.velocity.value()
+    def _velocity(self, now):
+        return self.sensors.velocity.value(now)
 
     def _depth(self):
         return self.sensors.depth if self.sensors.depth is not None else 0.0
@@ -392,29 +392,29 @@ class MissionMachine:
         wants_down = self.phase not in (Phase.PARK, Phase.HOLD) or (
             s.depth < self._hold.target - self._hold.dead_band)
         below_surface = s.depth > limits.surface_depth    # the bottom is not the surface
-        if not (heavy and wants_down and below_surface and self._velocity() < REVERSAL_SPEED):
+        if not (heavy and wants_down and below_surface and self._velocity(now) < REVERSAL_SPEED):
             self._resting_since = None
             return False
         if self._resting_since is None:
             self._resting_since = now
         return now - self._resting_since >= limits.stall.window / 2
 
-    def _reached_going_down(self, target, next_volume, lead_factor=LEAD_FACTOR):
+    def _reached_going_down(self, now, target, next_volume, lead_factor=LEAD_FACTOR):
         depth = self.sensors.depth
         if depth is None:
             return ''
-        velocity = max(0.0, self._velocity())
+        velocity = max(0.0, self._velocity(now))
         lead = lead_distance(velocity, self.command.ballast_volume - next_volume,
                              self.mission.vehicle.pump_rate, lead_factor)
         if depth < target - lead:
             return ''
         return f'{depth:.2f} m, {target:g} m less a pump lead of {lead:.2f} m'
 
-    def _reached_going_up(self, target, next_volume, lead_factor=LEAD_FACTOR):
+    def _reached_going_up(self, now, target, next_volume, lead_factor=LEAD_FACTOR):
         depth = self.sensors.depth
         if depth is None:
             return ''
-        velocity = max(0.0, -self._velocity())
+        velocity = max(0.0, -self._velocity(now))
         lead = lead_distance(velocity, self.command.ballast_volume - next_volume,
                              self.mission.vehicle.pump_rate, lead_factor)
         if depth > target + lead:
@@ -423,19 +423,19 @@ class MissionMachine:
 
     def guard_park_depth_reached(self, now):
         """Hold at the park depth (m) less the pump lead."""
-        return self._reached_going_down(self._park_target, 0.0)
+        return self._reached_going_down(now, self._park_target, 0.0)
 
     def guard_risen_in_profile(self, now):
         """Hold, in an Argo profile, once risen to the recovery depth."""
         if self.segment.kind != 'argo_profile':
             return ''
-        return self._reached_going_up(self._recovery_target, 0.0)
+        return self._reached_going_up(now, self._recovery_target, 0.0)
 
     def guard_risen_in_hold(self, now):
         """Hold, in a depth hold, once risen to the recovery depth."""
         if self.segment.kind != 'hold':
             return ''
-        return self._reached_going_up(self._recovery_target, 0.0)
+        return self._reached_going_up(now, self._recovery_target, 0.0)
 
     def guard_park_time_done(self, now):
         """Hold once parked for park_time, s."""
@@ -447,7 +447,8 @@ class MissionMachine:
     def guard_profile_depth_reached(self, now):
         """Hold at the profile depth (m) less the pump lead."""
         lift = self.plan.ascent_buoyancy[self.segment_index]
-        return self._reached_going_down(self.segment.values.profile_depth, -self._volume(lift))
+        return self._reached_going_down(now, self.segment.values.profile_depth,
+                                        -self._volume(lift))
 
     def guard_surface_reached(self, now):
         """Hold when the depth is at most surface_depth, m."""
@@ -474,7 +475,7 @@ class MissionMachine:
     def guard_band_bottom_reached(self, now):
         """Hold at the bottom of the glide band (m) less the pump lead."""
         v = self.segment.values
-        return self._reached_going_down(v.bottom, -self._volume(v.climb_buoyancy),
+        return self._reached_going_down(now, v.bottom, -self._volume(v.climb_buoyancy),
                                         GLIDE_LEAD_FACTOR)
 
     def guard_band_top_reached_last_yo(self, now):
@@ -482,7 +483,8 @@ class MissionMachine:
         v = self.segment.values
         if self.cycle + 1 < v.yos:
             return ''
-        reason = self._reached_going_up(v.top, self._volume(v.dive_buoyancy), GLIDE_LEAD_FACTOR)
+        reason = self._reached_going_up(now, v.top, self._volume(v.dive_buoyancy),
+                                        GLIDE_LEAD_FACTOR)
         if reason:
             self.cycle += 1
         return reason and f'{reason}; yo {self.cycle} of {v.yos}: leg done'
@@ -490,22 +492,23 @@ class MissionMachine:
     def guard_band_top_reached(self, now):
         """Hold at the top of the glide band; count the yo."""
         v = self.segment.values
-        reason = self._reached_going_up(v.top, self._volume(v.dive_buoyancy), GLIDE_LEAD_FACTOR)
+        reason = self._reached_going_up(now, v.top, self._volume(v.dive_buoyancy),
+                                        GLIDE_LEAD_FACTOR)
         if reason:
             self.cycle += 1
         return reason and f'{reason}; yo {self.cycle} of {v.yos} done'
 
     def guard_rising_after_dive(self, now):
         """Hold, inflecting from a dive, once rising faster than REVERSAL_SPEED."""
-        if self._inflect_from != Phase.GLIDE_DIVE or self._velocity() > -REVERSAL_SPEED:
+        if self._inflect_from != Phase.GLIDE_DIVE or self._velocity(now) > -REVERSAL_SPEED:
             return ''
-        return f'rising at {-self._velocity():.3f} m/s: wing to the climbing sign'
+        return f'rising at {-self._velocity(now):.3f} m/s: wing to the climbing sign'
 
     def guard_sinking_after_climb(self, now):
         """Hold, inflecting from a climb, once sinking faster than REVERSAL_SPEED."""
-        if self._inflect_from != Phase.GLIDE_CLIMB or self._velocity() < REVERSAL_SPEED:
+        if self._inflect_from != Phase.GLIDE_CLIMB or self._velocity(now) < REVERSAL_SPEED:
             return ''
-        return f'sinking at {self._velocity():.3f} m/s: wing to the diving sign'
+        return f'sinking at {self._velocity(now):.3f} m/s: wing to the diving sign'
 
     def guard_hold_time_done(self, now):
         """Hold once the hold depth has been held for its duration, s."""
@@ -550,7 +553,7 @@ class MissionMachine:
             self.command = Command(vehicle.argo_wing_angle,
                                    self._volume(self.segment.values.descent_buoyancy))
         elif phase in (Phase.PARK, Phase.HOLD):
-            self._enter_hold(phase)
+            self._enter_hold(phase, now)
         elif phase == Phase.PROFILE_DESCENT:
             self.command = Command(vehicle.argo_wing_angle,
                                    self._volume(self.segment.values.descent_buoyancy))
@@ -591,7 +594,7 @@ class MissionMachine:
             self.mission = self.plan = None
             self.segment_index = self.cycle = 0
 
-    def _enter_hold(self, phase):
+    def _enter_hold(self, phase, now):
         v, vehicle = self.segment.values, self.mission.vehicle
         if phase == Phase.PARK:
             target = (self._recovery_target
@@ -609,7 +612,7 @@ class MissionMachine:
         self._hold_reached = None
         self._hold = DepthHold(target, band, reach)
         self.command = Command(vehicle.argo_wing_angle, self._hold.update(
-            self._depth(), self._velocity()))
+            self._depth(), self._velocity(now)))
 
     # --- commands each step -----------------------------------------------------------
     def _control(self, now):
@@ -619,7 +622,7 @@ class MissionMachine:
                     self._hold.dead_band):
                 self._hold_reached = now
             self.command = Command(self.command.wing_angle,
-                                   self._hold.update(depth, self._velocity()))
+                                   self._hold.update(depth, self._velocity(now)))
         return self.command
 
     # --- status ------------------------------------------------------------------------

@@ -222,12 +222,12 @@ class SafetySupervisor:
         buoyant = s.ballast_volume is not None and s.ballast_target is not None and (
             abs(s.ballast_volume) * lim.water_density >= lim.stall_min_buoyancy
             and abs(s.ballast_volume - s.ballast_target) < AT_TARGET)
-        slow = abs(s.velocity.value()) < lim.stall_min_speed
+        slow = abs(s.velocity.value(now)) < lim.stall_min_speed
         if moving and mid_water and buoyant and slow:
             if self._slow_since is None:
                 self._slow_since = now
             if now - self._slow_since >= lim.stall_window:
-                add(STALLED, f'{abs(s.velocity.value()):.4f} m/s for '
+                add(STALLED, f'{abs(s.velocity.value(now)):.4f} m/s for '
                     f'{now - self._slow_since:.0f} s '
                     f'with {s.ballast_volume * 1e6:+.0f} mL of ballast')
         else:

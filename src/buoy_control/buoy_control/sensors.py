@@ -152,13 +152,22 @@ class VerticalVelocity:
         self.samples = deque()
 
     def add(self, now, depth):
-        """Add a depth (m) at ``now`` s; forget samples older than the window."""
+        """Add a depth (m) sampled at ``now`` s; forget samples older than the window."""
         self.samples.append((now, depth))
+        self._forget(now)
+
+    def _forget(self, now):
         while self.samples and now - self.samples[0][0] > self.window:
             self.samples.popleft()
 
-    def value(self):
-        """Return the slope, or 0.0 with fewer than 3 samples or no time spread."""
+    def value(self, now):
+        """
+        Return the slope at ``now`` s of the samples not older than the window.
+
+        0.0 with fewer than 3 such samples or no time spread: a depth that stopped coming
+        gives no velocity once its samples are older than the window.
+        """
+        self._forget(now)
         n = len(self.samples)
         if n < 3:
             return 0.0

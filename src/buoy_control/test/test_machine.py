@@ -286,16 +286,22 @@ def test_a_stale_depth_holds_the_machine_and_its_command_until_the_reading_retur
         if machine.phase == Phase.PARK:
             break
     assert machine.phase == Phase.PARK
-    held = machine.command
+    held = None
     start = second + 1.0
     s = machine.sensors
     for index in range(300):                  # 30 s without depth, past park_time (20 s)
         now = start + index * 0.1
+        command = held or machine.command
         s.on_imu(now)
         s.on_hull(now, 100000.0, False)
-        s.on_wing(now, held.wing_angle, held.wing_angle, 0, True)
-        s.on_ballast(now, held.ballast_volume, held.ballast_volume, 0, False)
-        assert machine.step(now) == (held, []), f'acted at {now:.1f} s on a stale depth'
+        s.on_wing(now, command.wing_angle, command.wing_angle, 0, True)
+        s.on_ballast(now, command.ballast_volume, command.ballast_volume, 0, False)
+        command, events = machine.step(now)
+        assert events == [], f'fired at {now:.1f} s without a new depth'
+        if s.age('depth', now) > mission.limits.stale_after.depth:
+            held = held or command            # the last command made on a current depth
+            assert command == held, f'acted at {now:.1f} s on a stale depth'
+    assert held is not None
     events = feed.run(start + 30.0, start + 31.0, lambda t: 3.0)
     assert [e.to_phase for e in events] == [Phase.PROFILE_DESCENT]
 
