@@ -3,7 +3,8 @@ The safety node alone over DDS, its mission and drivers played by the test.
 
 It arms only on the mission's own plan, re-sends the forwarded commands while armed,
 disarms when the mission completes, keeps its limits read-only and its rates live, refuses
-a reset while the mission still flies, and names an emergency that the pump does not follow.
+a reset while the mission still flies, names an emergency that the pump does not follow,
+and sends its emergency in the range the tank and the servo report.
 """
 from buoy_control.ros_io import PLAN_QOS
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionEvent,
@@ -35,6 +36,7 @@ class Mission:
 
     def __init__(self, node):
         self.node, self.phase, self.ticks = node, None, 0
+        self.ballast_range = self.wing_range = (0.0, 0.0)    # not reported
         self.publishers = {topic: node.create_publisher(kind, topic, 10) for topic, kind in (
             ('mission/state', MissionState), ('depth', Depth), ('imu/data', Imu),
             ('hull/status', HullStatus), ('wing/state', WingState),
@@ -54,8 +56,12 @@ class Mission:
         imu.orientation.w = 1.0
         publish('imu/data', imu)
         publish('hull/status', HullStatus(internal_pressure=100000.0))
-        publish('wing/state', WingState(angle=1.5708, target=1.5708, torque_enabled=True))
-        publish('ballast/state', BallastState(volume=100e-6, target_volume=100e-6))
+        low, high = self.wing_range
+        publish('wing/state', WingState(angle=1.5708, target=1.5708, torque_enabled=True,
+                                        min_angle=low, max_angle=high))
+        low, high = self.ballast_range
+        publish('ballast/state', BallastState(volume=100e-6, target_volume=100e-6,
+                                              min_volume=low, max_volume=high))
 
 
 def test_the_safety_node_arms_on_the_plan_refreshes_disarms_and_escalates(
@@ -124,6 +130,35 @@ def test_the_safety_node_arms_on_the_plan_refreshes_disarms_and_escalates(
     assert wings[-1].angle == pytest.approx(1.5707963) and ballasts[-1].target_volume == -500e-6
 
     mission.phase = MissionState.PHASE_ABORT
+    assert wait_until(lambda: (call_service(ros_node, reset, Trigger.Request()) or
+                               Trigger.Response()).success, timeout=20, spin=ros_node)
+    assert safety.poll() is None, processes.output(safety)
+
+
+def test_the_emergency_goes_to_the_tanks_and_servos_reported_range(
+        processes, python, ros_node, wait_until, call_service):
+    safety = processes.start([python, '-c', NODE], name='safety')
+    statuses, wings, ballasts = [], [], []
+    ros_node.create_subscription(SafetyStatus, 'safety/status', statuses.append, 10)
+    ros_node.create_subscription(WingCommand, 'wing/command', wings.append, 50)
+    ros_node.create_subscription(BallastCommand, 'ballast/command', ballasts.append, 50)
+    mission = Mission(ros_node)
+    mission.ballast_range = (-400e-6, 450e-6)    # a tank smaller than the file says
+    mission.wing_range = (-1.2, 1.4)             # a servo that stops short of Argo
+    mission.phase = MissionState.PHASE_HOLD
+    plan = ros_node.create_publisher(String, 'mission/plan', PLAN_QOS)
+    plan.publish(String(data=PLAN.replace('vehicle: {', 'vehicle: {ballast_range: [-800, 500], ')))
+    assert wait_until(lambda: statuses and statuses[-1].armed, timeout=30, spin=ros_node), \
+        processes.output(safety)
+    abort = ros_node.create_client(AbortMission, 'safety/abort')
+    reply = call_service(ros_node, abort, AbortMission.Request(reason='node test'), timeout=20)
+    assert reply is not None and reply.success, reply
+    assert wait_until(lambda: wings and ballasts and ballasts[-1].target_volume < 0.0,
+                      timeout=20, spin=ros_node)
+    assert ballasts[-1].target_volume == pytest.approx(-400e-6), 'the tank, not the file'
+    assert wings[-1].angle == pytest.approx(1.4), 'Argo clipped to the servo'
+    mission.phase = MissionState.PHASE_ABORT
+    reset = ros_node.create_client(Trigger, 'safety/reset')
     assert wait_until(lambda: (call_service(ros_node, reset, Trigger.Request()) or
                                Trigger.Response()).success, timeout=20, spin=ros_node)
     assert safety.poll() is None, processes.output(safety)
