@@ -145,11 +145,14 @@ def test_the_emergency_goes_to_the_tanks_and_servos_reported_range(
     mission = Mission(ros_node)
     mission.ballast_range = (-400e-6, 450e-6)    # a tank smaller than the file says
     mission.wing_range = (-1.2, 1.4)             # a servo that stops short of Argo
+    assert wait_until(lambda: statuses, timeout=30, spin=ros_node), processes.output(safety)
     mission.phase = MissionState.PHASE_HOLD
+    seen = len(statuses)
+    assert wait_until(lambda: len(statuses) > seen + 3, timeout=20, spin=ros_node)
     plan = ros_node.create_publisher(String, 'mission/plan', PLAN_QOS)
     plan.publish(String(data=PLAN.replace('vehicle: {', 'vehicle: {ballast_range: [-800, 500], ')))
-    assert wait_until(lambda: statuses and statuses[-1].armed, timeout=30, spin=ros_node), \
-        processes.output(safety)
+    assert wait_until(lambda: statuses[-1].armed, timeout=20, spin=ros_node), statuses[-1]
+    assert not statuses[-1].latched, statuses[-1]
     abort = ros_node.create_client(AbortMission, 'safety/abort')
     reply = call_service(ros_node, abort, AbortMission.Request(reason='node test'), timeout=20)
     assert reply is not None and reply.success, reply
