@@ -225,12 +225,12 @@ class SafetySupervisor:
         buoyant = s.ballast_volume is not None and s.ballast_target is not None and (
             abs(s.ballast_volume) * lim.water_density >= lim.stall_min_buoyancy
             and abs(s.ballast_volume - s.ballast_target) < AT_TARGET)
-        slow = abs(s.velocity.value()) < lim.stall_min_speed
+        slow = abs(s.velocity.value(now)) < lim.stall_min_speed
         if moving and mid_water and buoyant and slow:
             if self._slow_since is None:
                 self._slow_since = now
             if now - self._slow_since >= lim.stall_window:
-                add(STALLED, f'{abs(s.velocity.value()):.4f} m/s for '
+                add(STALLED, f'{abs(s.velocity.value(now)):.4f} m/s for '
                     f'{now - self._slow_since:.0f} s '
                     f'with {s.ballast_volume * 1e6:+.0f} mL of ballast')
         else:
@@ -286,9 +286,22 @@ class SafetySupervisor:
         self._disarm()
         return ''
 
-    def emergency_command(self):
-        """Maximum positive buoyancy, wings to Argo mode."""
-        return Command(self.limits.argo_wing_angle, self.limits.lightest_volume)
+    def emergency_command(self, sensors=None):
+        """
+        Maximum positive buoyancy, wings to Argo mode, from what the devices report.
+
+        The ballast goes to the tank's own lightest limit and the wings to the Argo angle
+        clipped to the servo's range, once ``sensors`` has heard them; until then (or with
+        no ``sensors``) to the plan's lightest ``ballast_range`` and ``argo_wing_angle``.
+        """
+        lim = self.limits
+        volume, angle = lim.lightest_volume, lim.argo_wing_angle
+        if sensors is not None and sensors.ballast_limits is not None:
+            volume = sensors.ballast_limits[0]
+        if sensors is not None and sensors.wing_limits is not None:
+            low, high = sensors.wing_limits
+            angle = min(max(angle, low), high)
+        return Command(angle, volume)
 
     def emergency_unmet(self, now, sensors):
         """
@@ -301,7 +314,7 @@ class SafetySupervisor:
         """
         if self.latched is None:
             return []
-        lim, target = self.limits, self.emergency_command()
+        lim, target = self.limits, self.emergency_command(sensors)
         volume, angle = sensors.ballast_volume, sensors.wing_angle
         if self._emergency is None:
             ballast_time = (abs(volume - target.ballast_volume) / lim.pump_rate
