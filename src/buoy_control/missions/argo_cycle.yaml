@@ -5,6 +5,9 @@ water_depth: 10.0
 limits:
   max_depth: 9.0
   mission_timeout: 1200
+  # As hold_at_depth.yaml: margins for the simulated graph sped up on a loaded desk.
+  stale_after: {depth: 3.0, imu: 3.0, hull: 10.0, wing: 3.0, ballast: 4.0}
+  heartbeat_timeout: 6.0   # 12 of the mission node's 2 Hz states (default 3 s)
 segments:
   - argo_profile:
       park_depth: 3.0
