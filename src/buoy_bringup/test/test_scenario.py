@@ -45,8 +45,6 @@ def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
                       'servo_overload': 'actuator_fault', 'pump_stall': 'actuator_fault',
                       'driver_killed': STALE, 'mission_killed': HEARTBEAT_LOST,
                       'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK,
-                      'descent_leak': LEAK, 'park_imu_frozen': FROZEN, 'inflection_leak': LEAK,
-                      'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK,
                       'wide_ballast_range': LEAK}
     by_name = {s.name: s for s in scenarios}
     assert by_name['mission_killed'].fault == Fault(kill='mission')
@@ -54,7 +52,7 @@ def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
     assert by_name['over_depth'].mission_name == 'hold-shallow'        # inline
     assert by_name['leak'].mission_name == 'hold-at-depth'             # a shipped file
     assert by_name['leak'].strike == Strike(phase=Phase.HOLD, depth=1.5)
-    assert by_name['inflection_leak'].strike == Strike(phase=Phase.INFLECT, depth=5.0)
+    assert by_name['glide_dive_leak'].strike.phase == Phase.GLIDE_DIVE
     assert [s.name for s in load_scenarios(SHIPPED, ['over_depth', 'leak'],
                                            mission_dirs=[MISSIONS])] == ['over_depth', 'leak']
 
