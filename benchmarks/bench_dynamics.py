@@ -25,7 +25,7 @@ BATCH_DT = 0.1           # s, offline batch step (accuracy printed below)
 
 def measure_stepping(n_steps):
     """Wall seconds per Plant.step(DT_REALTIME) during a dive with the wing moving."""
-    from buoy_sim.dynamics import Plant
+    from buoy_model import Plant
     plant = Plant(initial_state=[0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     plant.command_ballast(3e-4)
     plant.command_wing(math.radians(30))
@@ -38,7 +38,7 @@ def measure_stepping(n_steps):
 
 def measure_loop(seconds, step_rate=200.0):
     """Run PlantLoop at speed 1 on the wall clock for ``seconds``: (real-time factor, status)."""
-    from buoy_sim.dynamics import Plant
+    from buoy_model import Plant
     from buoy_sim.plant_source import PlantLoop, PlantSource
     source = PlantSource(Plant())
     source.step_to(1.0 / step_rate, 0.0, 50e-6)      # compile / warm up
@@ -70,7 +70,7 @@ def measure_batch(n_cases, dt, seconds, repeats=1):
 
     Best of ``repeats``: on a shared machine the fastest run is the least disturbed one.
     """
-    from buoy_sim.dynamics import Dynamics
+    from buoy_model import Dynamics
     dynamics = Dynamics().with_parameters(water_depth=1e6)
     n_steps = int(round(seconds / dt))
     dynamics.integrate_batch(*batch_inputs(1), dt, 1)  # warm up
@@ -135,7 +135,7 @@ def main():
 
 def batch_error():
     """Max position error (m) of the batch step against dt = 5 ms after BATCH_SECONDS."""
-    from buoy_sim.dynamics import Dynamics
+    from buoy_model import Dynamics
     dynamics = Dynamics().with_parameters(water_depth=1e6)
     states, wing, volume = batch_inputs(20)
     coarse = dynamics.integrate_batch(states.copy(), wing, volume, BATCH_DT,

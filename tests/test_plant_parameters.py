@@ -1,6 +1,9 @@
 """The plant's configuration is a ROS 2 parameters file: --params-file, get, set, clear errors."""
-from buoy_sim.dynamics import load_parameters
-from buoy_sim.dynamics.params import default_parameter_file
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+from buoy_model import load_parameters
+from buoy_model.params import default_parameter_file
 from buoy_sim.plant_node import NODE_PARAMETERS
 import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -9,23 +12,25 @@ import yaml
 
 pytestmark = pytest.mark.slow
 
+PLANT_FILE = Path(get_package_share_directory('buoy_sim')) / 'config' / 'plant.yaml'
+
 
 def start_plant(processes, python, tmp_path, user_file):
     """Start the plant with the package's parameters file, then ``user_file``."""
     path = tmp_path / 'mine.yaml'
     path.write_text(user_file)
     return processes.start([python, '-m', 'buoy_bringup.executables', 'buoy_sim', 'plant',
-                            '--ros-args', '--params-file', str(default_parameter_file()),
+                            '--ros-args', '--params-file', str(PLANT_FILE),
                             '--params-file', str(path), '-p', f'device_dir:={tmp_path / "dev"}'],
                            name='plant')
 
 
-def test_the_shipped_file_holds_the_node_defaults_and_the_model():
-    document = yaml.safe_load(default_parameter_file().read_text())
-    block = document['plant']['ros__parameters']
+def test_the_shipped_files_hold_the_node_defaults_and_the_model():
+    node_block = yaml.safe_load(PLANT_FILE.read_text())['plant']['ros__parameters']
     for spec in NODE_PARAMETERS:
-        assert block[spec.name] == spec.default, spec.name
-    assert load_parameters()['vehicle.mass'] == block['vehicle']['mass']
+        assert node_block[spec.name] == spec.default, spec.name
+    model_block = yaml.safe_load(default_parameter_file().read_text())['/**']['ros__parameters']
+    assert load_parameters()['vehicle.mass'] == model_block['vehicle']['mass']
 
 
 @pytest.mark.parametrize('user_file, words', [

@@ -23,6 +23,7 @@
   <!-- optional at run time: without it the plant publishes no /tf (the PyPI wheels lack it) -->
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>buoy_msgs</exec_depend>
+  <exec_depend>buoy_model</exec_depend>
   <exec_depend>buoy_drivers</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -1,14 +1,14 @@
 """
 The mission machine and the safety supervisor flown against the dynamics plant (no ROS).
 
-A desk run: the buoy_sim Plant with the emulated pump's flow (10 mL/s) and tank
+A desk run: the buoy_model Plant with the emulated pump's flow (10 mL/s) and tank
 (+-500 mL), the sensors sampled at their drivers' rates, the machine and the supervisor
 stepped at ``control_rate``. Much faster than real time; the unit tests, ``mission check
 --fly`` and the controller tuning in the README use it.
 """
 from dataclasses import dataclass, field
 
-from buoy_sim.dynamics import load_parameters, Plant
+from buoy_model import load_parameters, Plant
 
 from .machine import MissionMachine
 from .phases import ACTIVE_PHASES, Phase

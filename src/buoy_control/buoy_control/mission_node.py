@@ -38,7 +38,7 @@ PARAMETERS = (
     text('mission_dir', '', 'Directory of relative mission_file paths; empty: the '
          "package's share/buoy_control/missions", read_only=True),
     text('plant_params', '', 'YAML overrides of the dynamics parameters the plan uses; '
-         'empty: buoy_sim defaults', read_only=True),
+         'empty: buoy_model defaults', read_only=True),
 )
 RATES = ('control_rate', 'state_rate')     # applied live: each paces one timer
 
@@ -54,7 +54,7 @@ class MissionNode(LeanEntities, Node):
             get_package_share_directory('buoy_control'), 'missions')
         dynamics = None
         if values['plant_params']:
-            from buoy_sim.dynamics import Dynamics, load_parameters
+            from buoy_model import Dynamics, load_parameters
             dynamics = Dynamics(load_parameters(values['plant_params']))
         self.physics = Physics(dynamics)
         # The model's first solve compiles it (seconds on a loaded machine): do it now, not in

@@ -1,7 +1,7 @@
 """
 The mission plan: every phase with its expected time from the dynamics model (no ROS).
 
-Speeds come from :class:`buoy_sim.dynamics.Dynamics.steady_glide` (Argo mode is the glide
+Speeds come from :class:`buoy_model.Dynamics.steady_glide` (Argo mode is the glide
 at the Argo wing angle, i.e. the terminal speed); each transit adds half the pump's travel
 time (the buoy accelerates while the pump moves). A timeout shorter than the expected time
 of its phase is a problem naming the timeout's key and line.
@@ -22,7 +22,7 @@ class Physics:
 
     def __init__(self, dynamics=None):
         if dynamics is None:
-            from buoy_sim.dynamics import Dynamics
+            from buoy_model import Dynamics
             dynamics = Dynamics()
         self.dynamics = dynamics
         self._cache = {}

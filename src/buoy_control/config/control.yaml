@@ -6,7 +6,7 @@ mission:
     control_rate: 10.0          # Hz, state machine steps
     state_rate: 2.0             # Hz, mission/state (the supervisor's heartbeat)
     mission_dir: ''             # relative mission files; empty: share/buoy_control/missions
-    plant_params: ''            # dynamics overrides for the plans; empty: buoy_sim defaults
+    plant_params: ''            # dynamics overrides for the plans; empty: buoy_model defaults
 safety:
   ros__parameters:
     check_rate: 20.0            # Hz, cause checks (also on every depth reading)

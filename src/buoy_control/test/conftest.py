@@ -11,7 +11,7 @@ MISSIONS = os.path.join(os.path.dirname(__file__), '..', 'missions')
 
 @pytest.fixture(scope='session')
 def physics():
-    """Steady speeds from buoy_sim's dynamics model (one instance per test session)."""
+    """Steady speeds from buoy_model's dynamics model (one instance per test session)."""
     return Physics()
 
 

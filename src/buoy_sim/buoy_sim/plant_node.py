@@ -15,6 +15,8 @@ PlantSource) and ``reset`` (std_srvs/Trigger).
 import time
 
 from builtin_interfaces.msg import Time
+from buoy_model import Dynamics, load_parameters, Plant
+from buoy_model.params import SCHEMA
 from buoy_msgs.msg import BallastState, PlantState, WingState
 from buoy_runtime import diagnostics, node
 from buoy_runtime.parameters import declare, flag, floating, floating_list, text
@@ -27,8 +29,6 @@ from std_srvs.srv import Trigger
 
 from . import frames
 from .device_rack import DEVICES
-from .dynamics import Dynamics, load_parameters, Plant
-from .dynamics.params import SCHEMA
 from .plant_source import (BenchActuators, check_speed, clock_every, MAX_SPEED, PLANT_DEVICE,
                            PlantLoop, PlantSource, SimClock)
 from .rack_node import RackNode

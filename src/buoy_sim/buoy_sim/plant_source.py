@@ -2,7 +2,7 @@
 The dynamics plant as the emulated sensors' truth, stepped on simulation time (no ROS).
 
 :class:`PlantSource` is a :class:`~buoy_sim.device_rack.DeviceRack` value source: it turns the
-:class:`~buoy_sim.dynamics.Plant` state into what the Keller, the VN-100 and the hull board
+:class:`~buoy_model.Plant` state into what the Keller, the VN-100 and the hull board
 measure. :class:`PlantLoop` steps it at a fixed dt of simulation time, paced by the wall
 clock at a speed factor (:class:`Pacer`), and owns the simulation clock (:class:`SimClock`)
 that the emulated devices live on. Each step flies the wing angle and ballast volume of the

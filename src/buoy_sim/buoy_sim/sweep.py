@@ -9,11 +9,10 @@ import math
 from pathlib import Path
 import sys
 
+from buoy_model import Dynamics, load_parameters, ParameterError
+from buoy_model.hydrodynamics import CoefficientTableError
 import numpy as np
 from tqdm import tqdm
-
-from .dynamics import Dynamics, load_parameters, ParameterError
-from .dynamics.hydrodynamics import CoefficientTableError
 
 # Slowest dive considered before giving up, as a multiple of the steady-glide time.
 TIME_LIMIT_FACTOR = 20.0

@@ -1,7 +1,7 @@
 """The transforms the plant publishes on /tf (computed without ROS, so testable without tf2)."""
 import math
 
-from buoy_sim.dynamics import Plant
+from buoy_model import Plant
 from buoy_sim.frames import body_in_odom, rotation_about_y, sensor_mounts, wing_in_body
 import pytest
 

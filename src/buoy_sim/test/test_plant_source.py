@@ -5,8 +5,8 @@ import time
 from buoy_drivers import conversions
 from buoy_drivers.protocols import ballast as ballast_protocol
 from buoy_drivers.protocols import dynamixel as dxl
+from buoy_model import Plant
 from buoy_sim.device_rack import DeviceRack
-from buoy_sim.dynamics import Plant
 from buoy_sim.plant_source import (BenchActuators, clock_every, imu_truth, Pacer, PlantLoop,
                                    PlantSource, SimClock, YAW_OF_X_AXIS)
 import pytest

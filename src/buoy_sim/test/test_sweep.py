@@ -6,7 +6,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-from buoy_sim.dynamics import Dynamics
+from buoy_model import Dynamics
 from buoy_sim.sweep import main as sweep_main
 from buoy_sim.sweep import sweep
 import numpy as np

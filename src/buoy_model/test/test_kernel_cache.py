@@ -12,8 +12,8 @@ import sys
 
 import pytest
 
-KERNEL_SOURCE = pathlib.Path(importlib.util.find_spec('buoy_sim.dynamics.kernel').origin)
-COMPILE = ('import numpy as np; from buoy_sim.dynamics import kernel; '
+KERNEL_SOURCE = pathlib.Path(importlib.util.find_spec('buoy_model.kernel').origin)
+COMPILE = ('import numpy as np; from buoy_model import kernel; '
            'print(kernel.density_at(5.0, np.array([[0.0, 10.0], [1020.0, 1030.0]])))')
 
 
@@ -22,7 +22,7 @@ def numba_files(directory):
     return {path for pattern in ('*.nbi', '*.nbc') for path in directory.rglob(pattern)}
 
 
-@pytest.mark.parametrize('variable, cache', [('XDG_CACHE_HOME', 'buoy_sim/numba'),
+@pytest.mark.parametrize('variable, cache', [('XDG_CACHE_HOME', 'buoy_model/numba'),
                                              ('NUMBA_CACHE_DIR', '')])
 def test_the_compiled_kernel_is_cached_where_the_environment_says(tmp_path, variable, cache):
     env = {name: value for name, value in os.environ.items()

@@ -1,7 +1,7 @@
 """Physical checks of the equations of motion (the list in the model's design notes)."""
 import math
 
-from buoy_sim.dynamics import Dynamics, kernel, load_parameters, QuasiSteadyWing, TableWing
+from buoy_model import Dynamics, kernel, load_parameters, QuasiSteadyWing, TableWing
 import numpy as np
 import pytest
 

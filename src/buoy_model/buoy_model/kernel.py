@@ -22,13 +22,13 @@ def cache_directory():
     Return where numba keeps the compiled kernel.
 
     ``NUMBA_CACHE_DIR`` if set, else the user's cache (``$XDG_CACHE_HOME`` or ``~/.cache``,
-    then ``buoy_sim/numba``); never beside the sources, which under a symlink install are the
+    then ``buoy_model/numba``); never beside the sources, which under a symlink install are the
     source tree.
     """
     if os.environ.get('NUMBA_CACHE_DIR'):
         return os.environ['NUMBA_CACHE_DIR']
     user_cache = os.environ.get('XDG_CACHE_HOME') or os.path.expanduser('~/.cache')
-    return os.path.join(user_cache, 'buoy_sim', 'numba')
+    return os.path.join(user_cache, 'buoy_model', 'numba')
 
 
 numba.config.CACHE_DIR = cache_directory()   # read when each function below is decorated

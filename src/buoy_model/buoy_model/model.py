@@ -213,7 +213,7 @@ class Dynamics:
         glide-path guesses; among converged roots the stable one is returned (``stable``
         says whether the linearisation is stable). m0 > 0 (heavy) dives, m0 < 0 climbs;
         raises ValueError for m0 = 0 and RuntimeError if no root converges. The same
-        equilibrium as python-control's ``find_eqpt`` on :mod:`buoy_sim.dynamics.iosystem`.
+        equilibrium as python-control's ``find_eqpt`` on :mod:`buoy_model.iosystem`.
         """
         if m0 == 0.0:
             raise ValueError('m0 = 0: a neutral buoy has no steady glide (it stays at rest)')

@@ -1,8 +1,8 @@
 """Parameter files and coefficient tables: overrides, and clear errors for bad input."""
 import math
 
-from buoy_sim.dynamics import (CoefficientTableError, Dynamics, load_parameters, ParameterError,
-                               QuasiSteadyWing, TableWing)
+from buoy_model import (CoefficientTableError, Dynamics, load_parameters, ParameterError,
+                        QuasiSteadyWing, TableWing)
 import numpy as np
 import pytest
 

@@ -1,7 +1,7 @@
 """The real-time plant: actuators, free surface, bottom, density profile and sensors."""
 import math
 
-from buoy_sim.dynamics import load_parameters, Plant
+from buoy_model import load_parameters, Plant
 import numpy as np
 import pytest
 

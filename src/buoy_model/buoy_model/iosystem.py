@@ -3,7 +3,7 @@ The buoy's dynamics as a python-control input/output system (``control.nlsys``).
 
 With it, equilibria (``control.find_eqpt``), linearisations (``system.linearize``) and
 controller gains (``control.lqr`` on the linearisation, ...) are computed from the model
-the simulator flies, not guessed. Frames as in :mod:`buoy_sim.dynamics.kernel`: inertial
+the simulator flies, not guessed. Frames as in :mod:`buoy_model.kernel`: inertial
 X forward, Z down from the free surface; body x forward, z down; theta, q and the wing
 angle positive nose-down.
 

@@ -6,15 +6,15 @@ Its equilibria and linearisation agree with the model.
 
 import math
 
-from buoy_sim.dynamics import Dynamics
-from buoy_sim.dynamics.iosystem import buoy_system, INPUT_UNITS, OUTPUT_UNITS, STATE_UNITS
+from buoy_model import Dynamics
+from buoy_model.iosystem import buoy_system, INPUT_UNITS, OUTPUT_UNITS, STATE_UNITS
 import control
 import numpy as np
 import pytest
 
 DEPTH = 20.0                       # m, well away from surface and bottom
 DEEP = Dynamics().with_parameters(water_depth=1e9)
-DOCUMENTED_PITCH_PERIOD = 4.5      # s, src/buoy_sim/README.md: 2 pi sqrt(I_eff / (m_w g r_w))
+DOCUMENTED_PITCH_PERIOD = 4.5      # s, src/buoy_model/README.md: 2 pi sqrt(I_eff / (m_w g r_w))
 
 
 def glide_equilibrium(system, wing_angle, ballast_volume, guess):

@@ -1,11 +1,12 @@
 """
 Plant parameters: the default ROS parameters file, key-by-key overrides, validation, packing.
 
-The model's parameters live in ``config/plant.yaml``, a standard ROS 2 parameters file whose
-node ``plant`` holds them as nested sections (``vehicle.mass``, ``wing.chord``, ...) beside
-the plant node's own parameters. They keep a form a ROS parameter can hold: a value that is
-derived unless given (``vehicle.hull_volume``, ``hydrodynamics.normal_force_90``) is 0 for
-"derived", and ``environment.density_profile`` is a flat list ``[depth, density, ...]``.
+The model's parameters live in ``config/model.yaml``, a standard ROS 2 parameters file whose
+node ``/**`` holds them as nested sections (``vehicle.mass``, ``wing.chord``, ...); a user
+file (for example the plant node's) names them under ``/**`` or ``plant``. They keep a form
+a ROS parameter can hold: a value that is derived unless given (``vehicle.hull_volume``,
+``hydrodynamics.normal_force_90``) is 0 for "derived", and ``environment.density_profile``
+is a flat list ``[depth, density, ...]``.
 """
 from dataclasses import dataclass
 import math
@@ -95,17 +96,17 @@ SCHEMA = {
 
 
 def default_parameter_file():
-    """Return the plant.yaml shipped with buoy_sim (source tree or installed share directory)."""
-    source = Path(__file__).resolve().parents[2] / 'config' / 'plant.yaml'
+    """Return the model.yaml shipped with buoy_model (source tree or installed share directory)."""
+    source = Path(__file__).resolve().parents[1] / 'config' / 'model.yaml'
     if source.is_file():
         return source
     try:
         from ament_index_python.packages import get_package_share_directory
     except ImportError as error:
         raise FileNotFoundError(
-            'buoy_sim config/plant.yaml not found next to the sources and '
+            'buoy_model config/model.yaml not found next to the sources and '
             'ament_index_python is not available') from error
-    return Path(get_package_share_directory('buoy_sim')) / 'config' / 'plant.yaml'
+    return Path(get_package_share_directory('buoy_model')) / 'config' / 'model.yaml'
 
 
 def _read_yaml(path):
@@ -380,9 +381,9 @@ def _check_relations(v):
 
 def load_parameters(path=None, overrides=None):
     """
-    Defaults from plant.yaml, then a user parameters file ``path``, then a dict ``overrides``.
+    Defaults from model.yaml, then a user parameters file ``path``, then a dict ``overrides``.
 
-    ``path`` is a ROS 2 parameters file like plant.yaml (only the keys to change).
+    ``path`` is a ROS 2 parameters file like model.yaml (only the keys to change).
     ``overrides`` uses dotted keys, e.g. ``{'wing.chord': 0.12}``. Relative table file
     names are resolved from the folder of the file that set them last (from the working
     directory when an override sets them).
