@@ -242,6 +242,28 @@ def call_service():
     return _call_service
 
 
+@pytest.fixture(scope='session')
+def set_parameter():
+    """
+    Give a one-parameter ``set_parameters`` call on another node.
+
+    Call it as ``set_parameter(node, target, name, value)``; it returns the
+    ``SetParametersResult`` (``successful``, ``reason``) and fails the test when node
+    ``target`` does not answer within 20 s.
+    """
+    def set_one(node, target, name, value):
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        client = node.create_client(SetParameters, f'{target}/set_parameters')
+        request = SetParameters.Request(parameters=[Parameter(name, value=value)
+                                                    .to_parameter_msg()])
+        reply = _call_service(node, client, request, timeout=20)
+        node.destroy_client(client)
+        assert reply is not None, f'{target}/set_parameters: no answer'
+        return reply.results[0]
+    return set_one
+
+
 def _change_state(node, name, transition_id, timeout=10.0):
     """
     Ask lifecycle node ``name`` for transition ``transition_id``; return whether it succeeded.

@@ -22,14 +22,10 @@ SingleThreadedExecutor (``BUOY_EXECUTOR=single``), in the same run.
 import os
 import pathlib
 import sys
-import tempfile
-import time
 
 from buoy_bringup.graph import resolve_graph_path
 from buoy_log.reader import BagReader
-from graph_run import cpu_between, node_cpu_seconds, run_graph, spin_until, Watcher
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from graph_run import bench_session, breakdown, measure_cores, run_graph, spin_until
 from report import HIGHER, LOWER, report
 import yaml
 
@@ -68,11 +64,8 @@ def trial(speed: float, executor, watcher, root: pathlib.Path, name: str = None,
                              f'(levels {watcher.levels})'}
         spin_until(executor, lambda: False, 2.0)         # settle after start-up
         start_time, start_missed = watcher.plant_counters()
-        start_cpu, start_wall = node_cpu_seconds(launcher.pid), time.monotonic()
-        spin_until(executor, lambda: False, WINDOW)
+        by_node = measure_cores(executor, launcher, WINDOW)
         end_time, end_missed = watcher.plant_counters()
-        by_node = cpu_between(start_cpu, node_cpu_seconds(launcher.pid),
-                              time.monotonic() - start_wall)
     counts = {}
     for message in BagReader(directory / 'bag').messages(
             start=int(start_time * 1e9), end=int(end_time * 1e9)):
@@ -94,12 +87,6 @@ def shortfalls(result: dict, reference: dict) -> list:
             for topic, rate in sorted(reference['rates'].items())
             if rate >= MIN_RATE and topic not in WALL_RATE_TOPICS
             and result['rates'].get(topic, 0.0) < RATE_SHARE * rate - edge]
-
-
-def breakdown(by_node: dict) -> str:
-    """Return the nodes' cores, largest first."""
-    return ', '.join(f'{name} {cores:.2f}' for name, cores in
-                     sorted(by_node.items(), key=lambda item: -item[1]))
 
 
 def search(executor, watcher, root: pathlib.Path) -> tuple:
@@ -127,21 +114,10 @@ def search(executor, watcher, root: pathlib.Path) -> tuple:
 
 def main() -> int:
     """Find the highest speed factor; then the cores at 1x on the fallback executor."""
-    rclpy.init()
-    node = rclpy.create_node('bench_sim_speed')
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    watcher = Watcher(node)
-    try:
-        with tempfile.TemporaryDirectory(prefix='bench-sim-speed-') as temporary:
-            root = pathlib.Path(temporary)
-            best, reason, load = search(executor, watcher, root)
-            fallback = trial(1.0, executor, watcher, root, 'single_executor',
-                             {'BUOY_EXECUTOR': 'single'})
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    with bench_session('bench_sim_speed') as (executor, watcher, root):
+        best, reason, load = search(executor, watcher, root)
+        fallback = trial(1.0, executor, watcher, root, 'single_executor',
+                         {'BUOY_EXECUTOR': 'single'})
     if 1.0 not in load:
         print(f'sim_speed: {reason}', file=sys.stderr)
         return 1

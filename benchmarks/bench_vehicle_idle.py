@@ -14,13 +14,9 @@ import os
 import pathlib
 import subprocess
 import sys
-import tempfile
-import time
 
 from buoy_bringup.graph import resolve_graph_path
-from graph_run import cpu_between, node_cpu_seconds, run_graph, spin_until, Watcher
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
+from graph_run import bench_session, breakdown, measure_cores, run_graph, spin_until
 from report import LOWER, report
 
 DEVICES = ('depth', 'imu', 'hull', 'wing', 'ballast')
@@ -53,36 +49,17 @@ def trial(executor, watcher, root: pathlib.Path, name: str, environment: dict) -
                 return {'error': f'the drivers were not OK within {READY_TIMEOUT:g} s '
                                  f'(levels {watcher.levels})'}
             spin_until(executor, lambda: False, SETTLE)
-            before, start = node_cpu_seconds(launcher.pid), time.monotonic()
-            spin_until(executor, lambda: False, WINDOW)
-            return cpu_between(before, node_cpu_seconds(launcher.pid), time.monotonic() - start)
+            return measure_cores(executor, launcher, WINDOW)
     finally:
         emulators.terminate()
         emulators.wait(timeout=30)
 
 
-def breakdown(cores: dict) -> str:
-    """Return the nodes' shares, largest first."""
-    return ', '.join(f'{name} {share:.3f}' for name, share in
-                     sorted(cores.items(), key=lambda item: -item[1]))
-
-
 def main() -> int:
     """Measure the graph at rest on the stack's executor, then on the fallback."""
-    rclpy.init()
-    node = rclpy.create_node('bench_vehicle_idle')
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    watcher = Watcher(node)
-    try:
-        with tempfile.TemporaryDirectory(prefix='bench-vehicle-idle-') as temporary:
-            root = pathlib.Path(temporary)
-            events = trial(executor, watcher, root, 'events', {})
-            single = trial(executor, watcher, root, 'single', {'BUOY_EXECUTOR': 'single'})
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    with bench_session('bench_vehicle_idle') as (executor, watcher, root):
+        events = trial(executor, watcher, root, 'events', {})
+        single = trial(executor, watcher, root, 'single', {'BUOY_EXECUTOR': 'single'})
     for name, result in (('events', events), ('single', single)):
         if 'error' in result:
             print(f'vehicle_idle ({name}): {result["error"]}', file=sys.stderr)
@@ -92,7 +69,7 @@ def main() -> int:
            'the same graph on the SingleThreadedExecutor (BUOY_EXECUTOR=single)',
            sum(single.values()), LOWER, goal=f'<= {GOAL:g} cores',
            note=f'{WINDOW:g} wall s, devices emulated in another process (not counted); '
-                f'by node: {breakdown(events)}; fallback: {breakdown(single)}')
+                f'by node: {breakdown(events, 3)}; fallback: {breakdown(single, 3)}')
     return 0
 
 

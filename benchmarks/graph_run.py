@@ -1,10 +1,12 @@
 """
 What the benchmarks that start a whole node graph share: the launcher, its nodes' CPU, readiness.
 
-``run_graph(path, env, log)`` starts ``buoy_bringup.launcher`` on a graph file (a context
-manager that stops it with SIGINT, as a user's Ctrl-C). ``node_cpu_seconds(pid)`` reads the
-CPU (user + system) each child of the launcher, each node, has used so far, by executable
-name. ``Watcher`` keeps the latest /diagnostics level of every node and the plant's values.
+``bench_session(name)`` gives the benchmark's own node (an executor, a ``Watcher`` and a
+scratch directory). ``run_graph(path, env, log)`` starts ``buoy_bringup.launcher`` on a graph
+file (a context manager that stops it with SIGINT, as a user's Ctrl-C). ``measure_cores``
+reads, from /proc, the CPU each child of the launcher (each node) uses over a window, by
+executable name; ``breakdown`` prints it. ``Watcher`` keeps the latest /diagnostics level of
+every node and the plant's values.
 """
 import contextlib
 import os
@@ -12,9 +14,12 @@ import pathlib
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
 
 DRIVERS = ('depth_driver', 'imu_driver', 'hull_driver', 'wing_driver', 'ballast_driver')
 STOP_TIMEOUT = 60.0         # wall s for the graph to stop after SIGINT
@@ -65,9 +70,35 @@ def node_cpu_seconds(launcher_pid: int) -> dict:
     return used
 
 
-def cpu_between(before: dict, after: dict, seconds: float) -> dict:
-    """Cores each node used between two ``node_cpu_seconds`` readings ``seconds`` apart."""
-    return {name: (used - before.get(name, 0.0)) / seconds for name, used in after.items()}
+def measure_cores(executor, launcher, seconds: float) -> dict:
+    """Cores each node of ``launcher``'s graph uses over ``seconds`` of wall time, spinning."""
+    before, start = node_cpu_seconds(launcher.pid), time.monotonic()
+    spin_until(executor, lambda: False, seconds)
+    elapsed = time.monotonic() - start
+    return {name: (used - before.get(name, 0.0)) / elapsed
+            for name, used in node_cpu_seconds(launcher.pid).items()}
+
+
+def breakdown(cores: dict, digits: int = 2) -> str:
+    """Return the nodes' cores, largest first."""
+    return ', '.join(f'{name} {share:.{digits}f}' for name, share in
+                     sorted(cores.items(), key=lambda item: -item[1]))
+
+
+@contextlib.contextmanager
+def bench_session(name: str):
+    """Yield (executor, watcher, scratch directory) of a benchmark node; all gone on exit."""
+    rclpy.init()
+    node = rclpy.create_node(name)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        with tempfile.TemporaryDirectory(prefix=name.replace('_', '-') + '-') as temporary:
+            yield executor, Watcher(node), pathlib.Path(temporary)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
 
 
 @contextlib.contextmanager

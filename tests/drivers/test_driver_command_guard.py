@@ -126,44 +126,48 @@ def value_of(watch, key):
     return watch.value(key) if watch.latest is not None else None
 
 
+# device: (bench fixture, driver module, class, state type, command type, driver parameters,
+#          command, commanded(state), safe target(state), safe reached(state), why)
+DEAD_MAN_CASES = {
+    'ballast': ('pump', 'ballast_driver', 'BallastDriver', BallastState, BallastCommand,
+                {'rate_hz': 10.0, 'min_volume': -500 * ML, 'max_volume': 500 * ML},
+                BallastCommand(target_volume=200 * ML),
+                lambda s: abs(s.volume - 200 * ML) < 1 * ML,
+                lambda s: abs(s.target_volume + 300 * ML) < 0.5 * ML,
+                lambda s: s.volume < -299 * ML,
+                'the tank lightest (-300 mL), not -500 mL'),
+    'wing': ('servo', 'wing_driver', 'WingDriver', WingState, WingCommand,
+             {'rate_hz': 20.0, 'min_angle': math.radians(-90.0), 'max_angle': math.radians(85.0)},
+             WingCommand(angle=math.radians(20.0), max_rate=3.0),
+             lambda s: abs(s.angle - math.radians(20.0)) < 0.01,
+             lambda s: abs(s.target - math.radians(85.0)) < 0.01,
+             lambda s: abs(s.angle - math.radians(85.0)) < 0.01,
+             'Argo (pi/2) clipped to the servo range (85 deg)'),
+}
+
+
 @pytest.mark.parametrize('executor', EXECUTORS)
-def test_dead_man_brings_the_ballast_to_the_tank_lightest_when_the_supervisor_goes_silent(
-        executor, pump, actuator, supervisor, listen, diagnostics, started, spin, wait_level):
-    process, emulator, state, watch = start_ballast(executor, pump, actuator, listen,
-                                                    diagnostics, started)
-    safety = supervisor(BallastCommand, 'ballast/command')
-    safety.command = BallastCommand(target_volume=200 * ML)
-    assert spin(lambda: abs(state.last.volume - 200 * ML) < 1 * ML, timeout=10.0), \
-        'the armed supervisor commands the pump'
+@pytest.mark.parametrize('device', DEAD_MAN_CASES)
+def test_dead_man_brings_the_actuator_to_its_safe_state_when_the_supervisor_goes_silent(
+        device, executor, request, actuator, supervisor, listen, diagnostics, started, spin,
+        wait_level):
+    (bench, module, cls, state_type, command_type, parameters, command, commanded, safe_target,
+     safe_reached, why) = DEAD_MAN_CASES[device]
+    port, _ = request.getfixturevalue(bench)
+    process = actuator(executor, module, cls, module, port=port.link_path, timeout=1.0,
+                       warn_hold=1.0, deadman_timeout=DEADMAN, **parameters)
+    state = listen(state_type, f'{device}/state')
+    watch = diagnostics(module)
+    started(process, state)
+    safety = supervisor(command_type, f'{device}/command')
+    safety.command = command
+    assert spin(lambda: commanded(state.last), timeout=10.0), 'the armed supervisor commands'
     assert spin(lambda: value_of(watch, 'supervisor_armed') == 'True')
     safety.silence()
-    assert spin(lambda: state.last.target_volume == pytest.approx(-300 * ML, abs=0.5 * ML),
-                timeout=10.0), 'the dead-man sends the tank lightest (-300 mL), not -500 mL'
+    assert spin(lambda: safe_target(state.last), timeout=10.0), f'the dead-man sends {why}'
     assert 'dead-man' in wait_level(watch, ERROR).message
     assert watch.value('deadman') == 'tripped' and watch.value('deadman_trips') == '1'
-    assert spin(lambda: state.last.volume < -299 * ML, timeout=10.0)
-    assert process.poll() is None
-
-
-@pytest.mark.parametrize('executor', EXECUTORS)
-def test_dead_man_brings_the_wing_to_argo_within_the_servo_range(
-        executor, servo, actuator, supervisor, listen, diagnostics, started, spin, wait_level):
-    device, _ = servo
-    process = actuator(executor, 'wing_driver', 'WingDriver', 'wing_driver',
-                       port=device.link_path, rate_hz=20.0, timeout=1.0, warn_hold=1.0,
-                       min_angle=math.radians(-90.0), max_angle=math.radians(85.0),
-                       deadman_timeout=DEADMAN)
-    state = listen(WingState, 'wing/state')
-    watch = diagnostics('wing_driver')
-    started(process, state)
-    safety = supervisor(WingCommand, 'wing/command')
-    safety.command = WingCommand(angle=math.radians(20.0), max_rate=3.0)
-    assert spin(lambda: abs(state.last.angle - math.radians(20.0)) < 0.01, timeout=10.0)
-    safety.silence()
-    assert spin(lambda: abs(state.last.target - math.radians(85.0)) < 0.01, timeout=10.0), \
-        'Argo is pi/2 clipped to the servo range (85 deg)'
-    assert 'dead-man' in wait_level(watch, ERROR).message
-    assert spin(lambda: abs(state.last.angle - math.radians(85.0)) < 0.01, timeout=10.0)
+    assert spin(lambda: safe_reached(state.last), timeout=10.0)
     assert process.poll() is None
 
 

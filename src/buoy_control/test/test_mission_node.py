@@ -3,8 +3,7 @@ import statistics
 
 from buoy_msgs.msg import MissionState
 import pytest
-from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.parameter import Parameter
+from rcl_interfaces.srv import GetParameters
 
 pytestmark = pytest.mark.slow
 
@@ -12,26 +11,18 @@ NODE = 'from buoy_control.mission_node import main; main()'
 
 
 def test_the_rates_apply_live_a_bad_pair_and_the_read_only_ones_are_refused(
-        processes, python, ros_node, wait_until, call_service):
+        processes, python, ros_node, wait_until, call_service, set_parameter):
     mission = processes.start([python, '-c', NODE], name='mission')
     states = []
     ros_node.create_subscription(MissionState, 'mission/state', states.append, 50)
     assert wait_until(lambda: states, timeout=90, spin=ros_node), processes.output(mission)
-    setter = ros_node.create_client(SetParameters, 'mission/set_parameters')
     getter = ros_node.create_client(GetParameters, 'mission/get_parameters')
 
-    def set_parameter(name, value):
-        request = SetParameters.Request(parameters=[Parameter(name, value=value)
-                                                    .to_parameter_msg()])
-        reply = call_service(ros_node, setter, request, timeout=20)
-        assert reply is not None, 'set_parameters: no answer'
-        return reply.results[0]
-
-    too_fast = set_parameter('state_rate', 20.0)
+    too_fast = set_parameter(ros_node, 'mission', 'state_rate', 20.0)
     assert not too_fast.successful and 'must not exceed control_rate' in too_fast.reason
-    read_only = set_parameter('mission_dir', '/elsewhere')
+    read_only = set_parameter(ros_node, 'mission', 'mission_dir', '/elsewhere')
     assert not read_only.successful and 'read-only' in read_only.reason
-    applied = set_parameter('state_rate', 10.0)
+    applied = set_parameter(ros_node, 'mission', 'state_rate', 10.0)
     assert applied.successful, applied.reason
     values = call_service(ros_node, getter, GetParameters.Request(names=['state_rate']))
     assert values.values[0].double_value == 10.0

@@ -11,8 +11,7 @@ from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, Miss
                            MissionState, SafetyStatus, WingCommand, WingState)
 from buoy_msgs.srv import AbortMission
 import pytest
-from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.parameter import Parameter
+from rcl_interfaces.srv import GetParameters
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -65,7 +64,7 @@ class Mission:
 
 
 def test_the_safety_node_arms_on_the_plan_refreshes_disarms_and_escalates(
-        processes, python, ros_node, wait_until, call_service):
+        processes, python, ros_node, wait_until, call_service, set_parameter):
     safety = processes.start([python, '-c', NODE], name='safety')
     statuses, wings, ballasts, events = [], [], [], []
     ros_node.create_subscription(SafetyStatus, 'safety/status', statuses.append, 10)
@@ -90,19 +89,11 @@ def test_the_safety_node_arms_on_the_plan_refreshes_disarms_and_escalates(
                       and len([b for b in ballasts if b.target_volume == 20e-6]) >= 4,
                       timeout=20, spin=ros_node), 'one forward, no refresh'
 
-    setter = ros_node.create_client(SetParameters, 'safety/set_parameters')
     getter = ros_node.create_client(GetParameters, 'safety/get_parameters')
 
-    def set_parameter(name, value):
-        request = SetParameters.Request(parameters=[Parameter(name, value=value)
-                                                    .to_parameter_msg()])
-        reply = call_service(ros_node, setter, request, timeout=20)
-        assert reply is not None, 'set_parameters: no answer'
-        return reply.results[0]
-
-    refused = set_parameter('max_depth', 2.0)
+    refused = set_parameter(ros_node, 'safety', 'max_depth', 2.0)
     assert not refused.successful and 'read-only' in refused.reason
-    applied = set_parameter('command_period', 0.2)
+    applied = set_parameter(ros_node, 'safety', 'command_period', 0.2)
     assert applied.successful, applied.reason
     values = call_service(ros_node, getter, GetParameters.Request(names=['command_period',
                                                                          'max_depth']))

@@ -17,9 +17,9 @@ import foxglove
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from .interfaces import canonical_type_name, DefinitionStore, UnknownTypeError
+from .interfaces import DefinitionStore
 from .qos import QosProfile
-from .rclpy_qos import from_rclpy, message_class, to_rclpy
+from .rclpy_qos import discovered_topic, to_rclpy
 from .recording import subscription_qos, TopicSelector
 
 QUEUE_DEPTH = 10   # a live view wants the latest messages, not a backlog
@@ -91,18 +91,12 @@ class FoxgloveBridgeNode(Node):
 
     def serve(self, name, types, publishers):
         """Advertise topic ``name`` as a channel and forward its raw CDR messages to it."""
-        if len(types) > 1:
-            self.get_logger().warning(f'{name} has several types {types}; serving {types[0]}')
-        try:
-            type_name = canonical_type_name(types[0])
-            definition = self.store.definition(type_name)
-            message_type = message_class(type_name)
-        except UnknownTypeError as error:
-            self.get_logger().error(f'not serving {name}: {error}')
+        topic = discovered_topic(self, self.store, name, types, publishers, 'serving')
+        if topic is None:
             self.skipped.add(name)
             return
-        schema = foxglove.Schema(name=type_name, encoding=definition.encoding,
-                                 data=definition.text.encode())
+        schema = foxglove.Schema(name=topic.type_name, encoding=topic.definition.encoding,
+                                 data=topic.definition.text.encode())
         channel = foxglove.Channel(name, schema=schema, message_encoding='cdr',
                                    context=self.live)
         self.channels[name] = channel
@@ -111,11 +105,11 @@ class FoxgloveBridgeNode(Node):
         def forward(data):
             channel.log(data, log_time=clock.now().nanoseconds)
 
-        reliability, durability = subscription_qos([from_rclpy(p.qos_profile) for p in publishers])
+        reliability, durability = subscription_qos(topic.offered)
         qos = to_rclpy(QosProfile(depth=QUEUE_DEPTH, reliability=reliability,
                                   durability=durability))
-        self.create_subscription(message_type, name, forward, qos, raw=True)
-        self.get_logger().info(f'serving {name} [{type_name}]')
+        self.create_subscription(topic.message_type, name, forward, qos, raw=True)
+        self.get_logger().info(f'serving {name} [{topic.type_name}]')
 
     def destroy_node(self):
         """Stop the server (clients are disconnected), then destroy the node."""

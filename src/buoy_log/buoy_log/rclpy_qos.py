@@ -1,11 +1,12 @@
 """Conversions between buoy_log QosProfile and rclpy's QoS and message classes (nodes only)."""
+from dataclasses import dataclass
 import importlib
 
 from rclpy.duration import Duration
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
                        ReliabilityPolicy)
 
-from .interfaces import split_type_name, UnknownTypeError
+from .interfaces import canonical_type_name, split_type_name, UnknownTypeError
 from .qos import INFINITE_NS, QosProfile
 
 POLICIES = {'history': HistoryPolicy, 'reliability': ReliabilityPolicy,
@@ -50,3 +51,33 @@ def message_class(type_name):
     except (ImportError, AttributeError) as error:
         raise UnknownTypeError(f"message type '{type_name}' is not installed here ({error})") \
             from error
+
+
+@dataclass(frozen=True)
+class DiscoveredTopic:
+    """A topic seen on the graph, ready to subscribe to raw: its type and the QoS offered."""
+
+    name: str
+    type_name: str           # canonical 'pkg/msg/Name'
+    definition: object       # interfaces.MessageDefinition
+    message_type: type
+    offered: list            # QosProfile of each publisher
+
+
+def discovered_topic(node, store, name, types, publishers, purpose):
+    """
+    Return the DiscoveredTopic of ``name`` (its first type), or None if that type is unknown.
+
+    ``purpose`` ('recording', 'serving') names what is done with it in the warning about
+    several types and in the error about an unknown one, both logged on ``node``.
+    """
+    if len(types) > 1:
+        node.get_logger().warning(f'{name} has several types {types}; {purpose} {types[0]}')
+    try:
+        type_name = canonical_type_name(types[0])
+        return DiscoveredTopic(name, type_name, store.definition(type_name),
+                               message_class(type_name),
+                               [from_rclpy(p.qos_profile) for p in publishers])
+    except UnknownTypeError as error:
+        node.get_logger().error(f'not {purpose} {name}: {error}')
+        return None

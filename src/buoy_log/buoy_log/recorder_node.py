@@ -29,10 +29,10 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from .disk import delete_oldest_runs, free_bytes, run_directory
-from .interfaces import canonical_type_name, DefinitionStore, UnknownTypeError
+from .interfaces import DefinitionStore
 from .metadata import TopicInfo
 from .qos import QosProfile
-from .rclpy_qos import from_rclpy, message_class, to_rclpy
+from .rclpy_qos import discovered_topic, to_rclpy
 from .recording import format_counts, subscription_qos, TopicCounts, TopicSelector
 from .writer import BagExistsError, BagWriteError, BagWriter, WriterOptions
 
@@ -135,19 +135,13 @@ class RecorderNode(LeanEntities, Node):
 
     def record(self, name, types, publishers):
         """Subscribe to topic ``name`` (raw CDR) with the QoS its publishers offer."""
-        if len(types) > 1:
-            self.get_logger().warning(f'{name} has several types {types}; recording {types[0]}')
-        try:
-            type_name = canonical_type_name(types[0])
-            definition = self.store.definition(type_name)
-            message_type = message_class(type_name)
-        except UnknownTypeError as error:
-            self.get_logger().error(f'not recording {name}: {error}')
+        topic = discovered_topic(self, self.store, name, types, publishers, 'recording')
+        if topic is None:
             self.skipped.add(name)
             return
-        offered = [from_rclpy(p.qos_profile) for p in publishers]
-        reliability, durability = subscription_qos(offered)
-        self.writer.add_topic(TopicInfo(name, type_name, offered), definition)
+        type_name, message_type = topic.type_name, topic.message_type
+        reliability, durability = subscription_qos(topic.offered)
+        self.writer.add_topic(TopicInfo(name, type_name, topic.offered), topic.definition)
         counts = self.counts[name] = TopicCounts(type_name)
         writer = self.writer
         clock = self.get_clock()
