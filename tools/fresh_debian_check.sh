@@ -7,9 +7,10 @@
 #   sudo tools/fresh_debian_check.sh [--keep] [DIR]
 #
 # DIR (new or empty; default: a new directory under /var/tmp) is the root; it is removed
-# afterwards unless --keep. Needs root, debootstrap (apt-get install debootstrap), Debian's mirror and PyPI:
-# about 2 GB and 20 to 30 minutes on two cores. The host's CA bundle is copied in, so a network
-# that inspects TLS with its own certificate authority works as on the host. Exit status:
+# afterwards unless --keep. Needs root, debootstrap (apt-get install debootstrap), Debian's
+# mirror and PyPI: about 2 GB and 8 to 10 minutes on two cores, most of it downloads. The
+# host's CA bundle is copied in, so a network that inspects TLS with its own certificate
+# authority works as on the host. Exit status:
 # the demo's (0 when the mission completes).
 set -euo pipefail
 

@@ -46,7 +46,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
 EXIT_SAME, EXIT_DIVERGED, EXIT_UNUSABLE = 0, 1, 2
-DEFAULT_RATE = 2.0        # bag seconds per wall second: a 1 s stale limit is 0.5 s of wall time
+DEFAULT_RATE = 4.0        # bag seconds per wall second: a 1 s stale limit is 0.25 s of wall time
 DEFAULT_CLOCK_HZ = 100.0  # /clock messages per wall second
 SETUP_TIMEOUT = 60.0      # wall s for the fresh nodes to come up and be seen
 SETTLE = 0.5              # wall s the fresh nodes' topics must stay unchanged to be complete
