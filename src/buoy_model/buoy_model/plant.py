@@ -188,11 +188,19 @@ class Plant:
                           at_surface=loads.submerged_fraction < 1.0,
                           on_bottom=loads.bottom_penetration > 0.0)
 
+    @property
+    def port_depth(self):
+        """Depth of the pressure port now, m (0 when above the surface)."""
+        s = self._state
+        return max(0.0, s[1] + self._port[0] * math.sin(s[2]) + self._port[1] * math.cos(s[2]))
+
     def hydrostatic_pressure(self, depth):
         """Absolute pressure (Pa) at a depth (m) through the density profile."""
         if depth <= 0.0:
             return self._atmosphere
         profile = self.dynamics.profile
+        if profile.shape[1] == 1:
+            return self._atmosphere + self._gravity * (depth * profile[1, 0])
         depths = np.concatenate([[0.0], profile[0][(profile[0] > 0.0) & (profile[0] < depth)],
                                  [depth]])
         densities = np.array([kernel.density_at(z, profile) for z in depths])
@@ -203,7 +211,7 @@ class Plant:
         s = self._state
         theta, u, w, q = s[2], s[3], s[4], s[5]
         ct, st = math.cos(theta), math.sin(theta)
-        port_depth = max(0.0, s[1] + self._port[0] * st + self._port[1] * ct)
+        port_depth = self.port_depth
         rate = self.dynamics.derivatives(s, self.wing_angle, self.ballast_volume,
                                          wing_rate=self.wing_velocity)
         accel_x = rate[3] - q * w
