@@ -10,7 +10,9 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>buoy_control</exec_depend>
   <exec_depend>buoy_drivers</exec_depend>
+  <exec_depend>buoy_log</exec_depend>
   <exec_depend>buoy_model</exec_depend>
+  <exec_depend>buoy_msgs</exec_depend>
   <exec_depend>buoy_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

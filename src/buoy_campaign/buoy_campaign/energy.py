@@ -20,6 +20,7 @@ from buoy_control.phases import Phase, phase_name
 import yaml
 
 from .configuration import ConfigurationError, share_file
+from .stepper import PUMP_RUNNING, PUMPED_OUT, SERVO_MOVING
 
 JOULES_PER_WH = 3600.0
 SCHEMA = {'pump': ('efficiency', 'running_power'),
@@ -86,29 +87,24 @@ class PowerModel:
         """Make a PowerModel of energy.yaml overlaid by ``path``."""
         return cls(load_energy_parameters(path))
 
-    def pump_power(self, flow, gauge_pressure):
-        """Electrical power (W) of the pump moving ``flow`` m^3/s (- : out) at a pressure (Pa)."""
-        if flow == 0.0:
-            return 0.0
-        hydraulic = gauge_pressure * -flow / self.efficiency if flow < 0.0 else 0.0
-        return self.running + hydraulic
+    def add(self, totals, gauge_pressure, torque_enabled, duration, phase):
+        """
+        Integrate ``duration`` s in ``phase`` from the actuators' totals over it.
 
-    def servo_power(self, moving, torque_enabled):
-        """Electrical power (W) of the servo."""
-        if not torque_enabled:
-            return 0.0
-        return self.moving if moving else self.holding
-
-    def add(self, pump_flow, gauge_pressure, wing_moving, torque_enabled, dt, phase):
-        """Integrate one step of ``dt`` s in ``phase``."""
-        pump = self.pump_power(pump_flow, gauge_pressure) * dt
-        servo = self.servo_power(wing_moving, torque_enabled) * dt
-        hotel = self.hotel * dt
+        ``totals``: what :func:`buoy_campaign.stepper.actuator_steps` added (volume pushed
+        out, pump running time, wing moving time); ``gauge_pressure`` (Pa) at the port.
+        """
+        pump = (self.running * totals[PUMP_RUNNING]
+                + gauge_pressure * totals[PUMPED_OUT] / self.efficiency)
+        moving = totals[SERVO_MOVING]
+        servo = (self.moving * moving + self.holding * (duration - moving)
+                 if torque_enabled else 0.0)
+        hotel = self.hotel * duration
         self.energy['pump'] += pump
         self.energy['servo'] += servo
         self.energy['hotel'] += hotel
         self.by_phase[phase] = self.by_phase.get(phase, 0.0) + pump + servo + hotel
-        self.last_power = (pump + servo + hotel) / dt
+        self.last_power = (pump + servo + hotel) / duration
 
     def measures(self, cycles):
         """Energy measures of the run (J), per phase and per cycle, and the endurance."""

@@ -38,6 +38,7 @@ import numpy as np
 from . import configuration
 from .energy import PowerModel
 from .instruments import DepthReading, quantised, sensor_models, TICK
+from .stepper import Actuators
 
 DEVICES = ('depth', 'imu', 'hull', 'wing', 'ballast')
 NODES = ('mission', 'safety')
@@ -255,6 +256,7 @@ class MissionNode:
 
     def step(self, now):
         """Step the machine: transitions, heartbeat on events, commands when new or due."""
+        self.run.take_imu(self.machine.sensors, now)
         command, events = self.machine.step(now)
         for event in events:
             self.run.on_event(now, event)
@@ -316,6 +318,7 @@ class SafetyNode:
 
     def check(self, now):
         """Run the checks; latch on a trigger."""
+        self.run.take_imu(self.sensors, now)
         latched, triggers = self.supervisor.step(now, self.sensors)
         for trigger in triggers:
             self.run.on_trigger(trigger)
@@ -380,6 +383,7 @@ class Run:
         servo, pump = ServoModel(), PumpModel()
         servo.set_torque(True)
         self.devices = Devices(self.drivers, servo, pump)
+        self.actuators = Actuators(servo, pump)
         overrides = {'actuators.wing_max_rate': servo.max_rate,
                      'actuators.wing_deadband': 0.0,
                      'actuators.ballast_flow_rate': pump.max_flow_rate,
@@ -448,7 +452,8 @@ class Run:
                   self.recorder.sample),
         ]
         for name, model in self.sensor_models.items():
-            tasks.append(_Task(name, model.period, getattr(self, 'sample_' + name)))
+            if name != 'imu':           # polled by the nodes at their steps (take_imu)
+                tasks.append(_Task(name, model.period, getattr(self, 'sample_' + name)))
         return tasks
 
     # --- calls between the nodes (a dead node hears nothing) ---------------------------------
@@ -517,18 +522,21 @@ class Run:
                                    self._normal())
         self._deliver('depth', 'on_depth', depth, now)
 
-    def sample_imu(self, now):
-        """Sample the VN-100: its attitude and rate as the nodes compare them (frozen or not)."""
+    def take_imu(self, sensors, now):
+        """
+        A node takes the VN-100 messages since its last step (both nodes poll the IMU).
+
+        Its 50 Hz serve only freshness and the frozen check, so a node's take is one
+        reading: noisy attitude and rate, or, frozen, the last reading repeated exactly.
+        """
         if 'imu' in self.devices.silent:
             return
-        if 'freeze' in self.devices.active and self.frozen_imu is not None:
-            reading = self.frozen_imu
-        else:
+        if 'freeze' not in self.devices.active or self.frozen_imu is None:
             attitude, gyro = self.sensor_models['imu'].noise
             state = self.plant.state_vector
-            reading = (state[2] + attitude * self._normal(), state[5] + gyro * self._normal())
-            self.frozen_imu = reading
-        self._deliver('imu', 'on_imu', reading)
+            self.frozen_imu = (state[2] + attitude * self._normal(),
+                               state[5] + gyro * self._normal())
+        sensors.on_imu(now, self.frozen_imu)
 
     def sample_hull(self, now):
         """Sample the hull board: internal pressure and the leak contact."""
@@ -543,7 +551,6 @@ class Run:
         if 'wing' in self.devices.silent:
             return
         servo, offset = self.devices.servo, self.devices.wing_driver['angle_offset']
-        servo.step(now)
         noise = self.sensor_models['wing'].noise[0]
         present = quantised(servo.angle + offset + noise * self._normal(), TICK) - offset
         goal = quantised(servo.goal + offset, TICK) - offset
@@ -555,7 +562,6 @@ class Run:
         if 'ballast' in self.devices.silent:
             return
         pump, model = self.devices.pump, self.sensor_models['ballast']
-        pump.step(now)
         volume = quantised(pump.volume + model.noise[0] * self._normal(), model.quantum)
         target = quantised(pump.target, model.quantum)
         at_limit = pump.volume <= pump.min_volume or pump.volume >= pump.max_volume
@@ -611,10 +617,8 @@ class Run:
             devices.active[fault.kind] = fault.value
             if fault.kind == 'overload':
                 devices.hardware_error |= dynamixel.HW_ERROR_OVERLOAD
-                devices.servo.step(now)
                 devices.servo.set_torque(False)
             elif fault.kind == 'stall':
-                devices.pump.step(now)
                 devices.pump.jammed = True
         if fault.duration is not None:
             self.schedule(now + fault.duration, self.end_fault, fault)
@@ -639,23 +643,27 @@ class Run:
         else:
             devices.active.pop(fault.kind, None)
             if fault.kind == 'stall':
-                devices.pump.step(now)
                 devices.pump.jammed = False
 
     # --- the loop --------------------------------------------------------------------------------
     def advance(self, until):
         """Step the plant in whole steps up to ``until`` s, flying the servo and pump."""
-        devices, plant, dt = self.devices, self.plant, self.dt
-        while plant.time < until - EPSILON:
-            end = plant.time + dt
-            devices.servo.step(end)
-            devices.pump.step(end)
-            devices.watch_pump(end)
-            gauge = plant.hydrostatic_pressure(plant.port_depth) - plant.hydrostatic_pressure(0.0)
-            self.power.add(devices.pump.flow_rate, gauge, devices.servo.velocity != 0.0,
-                           devices.servo.torque_enabled, dt, self.recorder.phase)
-            plant.step_to(dt, devices.servo.angle, devices.pump.volume + self.flood)
+        plant, dt = self.plant, self.dt
+        count = math.ceil((until - plant.time) / dt - EPSILON)
+        if count <= 0:
+            return
+        actuators = self.actuators
+        totals = actuators.totals
+        before = totals.copy()
+        gauge = plant.hydrostatic_pressure(plant.port_depth) - plant.hydrostatic_pressure(0.0)
+        wing_angles, volumes = actuators.steps(dt, count)
+        if self.flood:
+            volumes += self.flood
+        plant.step_through(dt, wing_angles, volumes)
         self.now = plant.time
+        self.devices.watch_pump(self.now)
+        self.power.add(totals - before, gauge, self.devices.servo.torque_enabled, count * dt,
+                       self.recorder.phase)
 
     def finished(self):
         """Return the outcome once the run is over, else None."""

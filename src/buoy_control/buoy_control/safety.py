@@ -47,6 +47,48 @@ AT_ANGLE = 0.035        # rad (2 deg): the wing has reached its target
 EMERGENCY_MARGIN = 5.0   # s beyond the actuators' travel time before the emergency is unmet
 
 
+class SlidingRange:
+    """
+    The lowest and highest of the values added within a time window, in O(1) a step.
+
+    Two monotonic deques of (time, value): the candidates for the maximum (values falling)
+    and for the minimum (values rising); the oldest of each is the extreme.
+    """
+
+    def __init__(self):
+        self._high = deque()
+        self._low = deque()
+        self._count = deque()        # the times of every value within the window
+
+    def __bool__(self):
+        return bool(self._count)
+
+    def clear(self):
+        """Forget every value."""
+        self._high.clear()
+        self._low.clear()
+        self._count.clear()
+
+    def add(self, now, value, window):
+        """Add a value at ``now`` s and forget those older than ``window`` s."""
+        while self._high and self._high[-1][1] <= value:
+            self._high.pop()
+        while self._low and self._low[-1][1] >= value:
+            self._low.pop()
+        self._high.append((now, value))
+        self._low.append((now, value))
+        self._count.append(now)
+        for queue in (self._high, self._low):
+            while now - queue[0][0] > window:
+                queue.popleft()
+        while now - self._count[0] > window:
+            self._count.popleft()
+
+    def spread(self):
+        """Return the highest less the lowest value within the window."""
+        return self._high[0][1] - self._low[0][1]
+
+
 @dataclass(frozen=True)
 class SafetyLimits:
     """Thresholds in SI units (see the mission schema's ``limits`` and ``vehicle``)."""
@@ -116,7 +158,7 @@ class SafetySupervisor:
     heartbeat: Heartbeat = None
     armed_at: float = None       # s: the armed mission's start, on the supervisor's clock
     planned: SafetyLimits = None  # the latest mission/plan's limits (None: none yet)
-    _depths: deque = field(default_factory=deque)
+    _depths: SlidingRange = field(default_factory=SlidingRange)
     _phase: Phase = Phase.IDLE
     _slow_since: float = None
     _active: dict = field(default_factory=dict)
@@ -211,14 +253,11 @@ class SafetySupervisor:
         if s.depth is not None and moving:
             if not self._depths:
                 self._history_since = now
-            self._depths.append((now, s.depth))
-            while self._depths and now - self._depths[0][0] > lim.stuck_window:
-                self._depths.popleft()
-            depths = [d for _, d in self._depths]
+            self._depths.add(now, s.depth, lim.stuck_window)
             # The history starts with this phase, or with the supervisor (a respawn).
             if now - self._history_since >= lim.stuck_window and (
-                    max(depths) - min(depths) < lim.stuck_min_motion):
-                add(STUCK, f'depth within {max(depths) - min(depths):.3f} m for '
+                    self._depths.spread() < lim.stuck_min_motion):
+                add(STUCK, f'depth within {self._depths.spread():.3f} m for '
                     f'{lim.stuck_window:g} s in {self._phase.name.lower()}')
         mid_water = s.depth is not None and (
             lim.surface_depth < s.depth < lim.water_depth - lim.bottom_margin)

@@ -1,11 +1,8 @@
-"""The mission state machine: its table, every guard, and whole missions against the plant."""
+"""The mission state machine: its table and every guard (whole missions: buoy_campaign)."""
 import math
 
-from buoy_control.desk import fly
 from buoy_control.machine import MissionMachine, NEXT_SEGMENT, TRANSITIONS
-from buoy_control.mission import load_mission_file
 from buoy_control.phases import ACTIVE_PHASES, Phase
-from buoy_control.plan import make_plan
 import pytest
 
 ARGO = math.pi / 2
@@ -202,50 +199,6 @@ def test_requests_out_of_place_are_refused(make_mission, feeder):
     assert machine.start(mission, plan) == ''
     machine.step(0.0)
     assert 'a mission is running' in machine.start(mission, plan)
-
-
-# --- whole missions against the dynamics plant -------------------------------------------
-def flown(name, physics, example, t_end=3000):
-    mission = load_mission_file(example(name), physics)
-    return mission, fly(mission, make_plan(mission, physics), t_end)
-
-
-def test_argo_cycle_against_the_plant_holds_park_in_its_dead_band(physics, example):
-    mission, run = flown('argo_cycle.yaml', physics, example)
-    assert run.phases() == [Phase.SELF_TEST, Phase.MODE_SWITCH, Phase.DESCENT, Phase.PARK,
-                            Phase.PROFILE_DESCENT, Phase.ASCENT, Phase.SURFACE, Phase.COMPLETE]
-    segment = mission.segments[0].values
-    park = [s for s in run.samples if s.phase == Phase.PARK]
-    settled = next(s.time for s in park if abs(s.depth - segment.park_depth) <= 0.1)
-    late = [s.depth for s in park if s.time > settled + 20.0]
-    assert late and max(abs(d - segment.park_depth) for d in late) <= segment.park_dead_band
-    deepest = max(s.depth for s in run.samples)
-    assert segment.profile_depth - 0.5 < deepest < mission.limits.max_depth
-    assert not run.triggers
-
-
-def test_glide_leg_against_the_plant_advances_x_through_every_yo(physics, example):
-    mission, run = flown('glide_leg.yaml', physics, example)
-    glide = [s for s in run.samples if s.phase in (Phase.GLIDE_DIVE, Phase.INFLECT,
-                                                   Phase.GLIDE_CLIMB)]
-    first_inflection = next(i for i, s in enumerate(glide) if s.phase == Phase.INFLECT)
-    kinds = [e.kind for e in run.events]
-    assert kinds.count('inflection') == 5 and kinds[-1] == 'mission_complete'
-    backwards = max(a.x - b.x for a, b in zip(glide, glide[1:]))
-    assert backwards < 0.01, f'the buoy flew backwards {backwards:.3f} m in one step'
-    v = mission.segments[0].values
-    assert min(s.depth for s in glide[first_inflection:]) > v.top - 0.6
-    assert max(s.depth for s in glide) < v.bottom + 0.6
-    assert glide[-1].x - glide[0].x > 3 * 5.0
-    assert not run.triggers
-
-
-def test_demo_mission_against_the_plant_switches_modes_and_completes(physics, example):
-    mission, run = flown('tank_demo.yaml', physics, example)
-    kinds = [e.kind for e in run.events]
-    assert kinds.count('mode_switched') == 3 and kinds[-1] == 'mission_complete'
-    assert run.machine.phase == Phase.COMPLETE and not run.triggers
-    assert ACTIVE_PHASES.isdisjoint({run.samples[-1].phase})
 
 
 def test_a_machine_that_starts_under_a_latched_supervisor_reports_its_abort_and_starts_nothing(

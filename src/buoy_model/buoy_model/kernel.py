@@ -61,7 +61,7 @@ VISCOSITY = 13      # kinematic, m^2/s
 SPHERE_DRAG_FACTOR = 14
 PITCH_DAMPING = 15  # N m s^2
 WATER_DEPTH = 16
-CURRENT = 17        # uniform current along X, m/s
+CURRENT = 17        # uniform current along X, m/s (the profile's current adds to it)
 SURFACE_DAMPING_RATIO = 18
 BOTTOM_STIFFNESS = 19
 BOTTOM_DAMPING = 20
@@ -81,19 +81,59 @@ TABLE_SIZE = 1441   # 0.25 degree steps over [-pi, pi]
 TABLE_STEP = 2.0 * math.pi / (TABLE_SIZE - 1)
 
 
+# Rows of the water-column profile (params.profile_array()): one column per depth.
+PROFILE_DEPTH = 0    # m, increasing
+PROFILE_DENSITY = 1  # kg/m^3
+PROFILE_CURRENT = 2  # m/s along X, added to the uniform current
+
+
 @jit
-def density_at(depth, profile):
-    """Sea-water density at a depth (m, down) from a (2, K) profile, clamped at the ends."""
+def profile_at(depth, profile, row):
+    """Row ``row`` of the (3, K) profile at a depth (m, down), linear, clamped at the ends."""
     n = profile.shape[1]
     if n == 1 or depth <= profile[0, 0]:
-        return profile[1, 0]
+        return profile[row, 0]
     if depth >= profile[0, n - 1]:
-        return profile[1, n - 1]
+        return profile[row, n - 1]
     k = 0
     while profile[0, k + 1] < depth:
         k += 1
     t = (depth - profile[0, k]) / (profile[0, k + 1] - profile[0, k])
-    return profile[1, k] + t * (profile[1, k + 1] - profile[1, k])
+    return profile[row, k] + t * (profile[row, k + 1] - profile[row, k])
+
+
+@jit
+def density_at(depth, profile):
+    """Sea-water density at a depth (m, down), kg/m^3."""
+    return profile_at(depth, profile, PROFILE_DENSITY)
+
+
+@jit
+def current_at(depth, profile, p):
+    """Horizontal current along X at a depth (m, down): uniform plus profile, m/s."""
+    return p[CURRENT] + profile_at(depth, profile, PROFILE_CURRENT)
+
+
+@jit
+def gauge_pressure(depth, profile, gravity):
+    """Pressure of the water column above a depth (m), Pa: the density integrated exactly."""
+    if depth <= 0.0:
+        return 0.0
+    total = 0.0
+    z0 = 0.0
+    r0 = density_at(0.0, profile)
+    for k in range(profile.shape[1]):
+        z = profile[0, k]
+        if z <= 0.0:
+            continue
+        if z >= depth:
+            break
+        r = profile[1, k]
+        total += (z - z0) * (r + r0) / 2.0
+        z0 = z
+        r0 = r
+    total += (depth - z0) * (density_at(depth, profile) + r0) / 2.0
+    return gravity * total
 
 
 @jit
@@ -162,7 +202,7 @@ def loads_at(s, ct, st, ca, sa, ballast_volume, p, table, profile):
     fx_inertial = 0.0
     fz_inertial = weight
     moment = -p[PENDULUM_STATIC] * g * st
-    x_dot = u * ct - w * st + p[CURRENT]
+    x_dot = u * ct - w * st + current_at(z, profile, p)
     z_dot = u * st + w * ct
 
     hx = 0.0
@@ -278,7 +318,7 @@ def derivatives(s, wing_angle, wing_rate, ballast_volume, p, table, profile, out
     r3 = w * px - u * pz + moment
     # Solve M nu_dot = r for the symmetric M = [[m11, m12, m13], [m12, m22, 0], [m13, 0, m33]].
     det = m11 * m22 * m33 - m12 * m12 * m33 - m13 * m13 * m22
-    out[0] = u * ct - w * st + p[CURRENT]
+    out[0] = u * ct - w * st + current_at(s[1], profile, p)
     out[1] = u * st + w * ct
     out[2] = q
     out[3] = (m22 * m33 * r1 - m12 * m33 * r2 - m13 * m22 * r3) / det
@@ -315,6 +355,24 @@ def rk4_step(s, dt, wing_angle, wing_rate, ballast_volume, ballast_rate, p, tabl
                 ballast_volume + dt * ballast_rate, p, table, profile, k4)
     for i in range(6):
         s[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@jit
+def rk4_through(s, dt, wing_angle, ballast_volume, wing_angles, ballast_volumes, p, table,
+                profile, work):
+    """
+    Advance ``s`` in place by one RK4 step per entry of ``wing_angles``/``ballast_volumes``.
+
+    Each step moves the actuators linearly from where the last one ended (``wing_angle``,
+    ``ballast_volume`` for the first) to its entry, as ``Plant.step_to`` does.
+    """
+    for k in range(wing_angles.shape[0]):
+        wing_rate = (wing_angles[k] - wing_angle) / dt
+        ballast_rate = (ballast_volumes[k] - ballast_volume) / dt
+        rk4_step(s, dt, wing_angle, wing_rate, ballast_volume, ballast_rate, p, table, profile,
+                 work)
+        wing_angle = wing_angles[k]
+        ballast_volume = ballast_volumes[k]
 
 
 @jit

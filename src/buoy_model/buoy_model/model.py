@@ -82,7 +82,7 @@ class Dynamics:
         self.wing = wing if wing is not None else wing_model(self.params)
         self.packed = self.params.pack(hydrodynamics_on=hydrodynamics_on)
         self.table = tabulate(self.wing)
-        self.profile = self.params.density_profile_array()
+        self.profile = self.params.profile_array()
         self.radius = self.params['vehicle.hull_diameter'] / 2.0
 
     def with_parameters(self, **changes):

@@ -70,6 +70,7 @@ SCHEMA = {
         'density': Spec(950.0, 1100.0, 'kg/m^3'),
         'density_profile': Spec(950.0, 1100.0, 'kg/m^3', kind='profile'),
         'current': Spec(-5.0, 5.0, 'm/s'),
+        'current_profile': Spec(-5.0, 5.0, 'm/s', kind='profile'),
         'gravity': Spec(9.7, 9.9, 'm/s^2'),
         'kinematic_viscosity': Spec(1e-7, 1e-4, 'm^2/s'),
         'atmospheric_pressure': Spec(5e4, 1.2e5, 'Pa'),
@@ -188,21 +189,22 @@ def _check_number(name, value, spec):
 
 def _check_profile(name, value, spec):
     """
-    Return a flat list [depth_m, density_kg_m3, ...] -> [(depth, density), ...].
+    Return a flat list [depth_m, value, ...] -> [(depth, value), ...].
 
-    Depths increasing.
+    Depths increasing; the values in ``spec``'s range and unit.
     """
+    what = name.rpartition('.')[2].replace('_profile', '')
     if not isinstance(value, (list, tuple)) or len(value) % 2:
-        raise ParameterError(f'{name} must be a flat list of depth_m, density_kg_m3 pairs '
+        raise ParameterError(f'{name} must be a flat list of depth_m, {what}_{spec.unit} pairs '
                              f'(an even count of numbers), got {value!r}')
     rows = []
     for index in range(0, len(value), 2):
         row = index // 2
         depth = _check_number(f'{name}[{row}] depth', value[index], Spec(0.0, 12000.0, 'm'))
-        density = _check_number(f'{name}[{row}] density', value[index + 1], spec)
+        number = _check_number(f'{name}[{row}] {what}', value[index + 1], spec)
         if rows and depth <= rows[-1][0]:
             raise ParameterError(f'{name}: depths must increase strictly (row {row})')
-        rows.append((depth, density))
+        rows.append((depth, number))
     return rows
 
 
@@ -266,10 +268,24 @@ class PlantParameters:
         profile = self['environment.density_profile']
         return profile[0][1] if profile else self['environment.density']
 
-    def density_profile_array(self):
-        """(2, K) array of depths and densities for the kernel (K = 1 for constant)."""
-        profile = self['environment.density_profile'] or [(0.0, self['environment.density'])]
-        return np.ascontiguousarray(np.array(profile, dtype=float).T)
+    def profile_array(self):
+        """
+        (3, K) array of depths, densities and profile currents for the kernel.
+
+        One column per depth of either profile (K = 1 when neither is given): both are
+        linear between their depths and clamped beyond them, so sampling each at the union
+        of the depths gives the same functions.
+        """
+        density = self['environment.density_profile'] or [(0.0, self['environment.density'])]
+        current = self['environment.current_profile'] or [(0.0, 0.0)]
+        depths = sorted({depth for depth, _ in density} | {depth for depth, _ in current})
+
+        def sample(rows, depth):
+            return float(np.interp(depth, [d for d, _ in rows], [v for _, v in rows]))
+
+        return np.ascontiguousarray(np.array(
+            [depths, [sample(density, d) for d in depths], [sample(current, d) for d in depths]],
+            dtype=float))
 
     def table_path(self):
         """Absolute path of the coefficient table (relative names are from the YAML's folder)."""

@@ -145,6 +145,30 @@ class Plant:
         self.ballast_target = float(ballast_volume)
         self._advance(dt, float(wing_angle), float(ballast_volume))
 
+    def step_through(self, dt, wing_angles, ballast_volumes):
+        """
+        Step ``dt`` once per entry of two arrays of actuator end positions (rad, m^3).
+
+        The same as ``step_to(dt, wing_angles[k], ballast_volumes[k])`` for each k in turn,
+        compiled in one call (for a caller that steps many plants or many steps).
+        """
+        _check_dt(dt)
+        count = len(wing_angles)
+        if count == 0:
+            return
+        d = self.dynamics
+        kernel.rk4_through(self._state, dt, self.wing_angle, self.ballast_volume, wing_angles,
+                           ballast_volumes, d.packed, d.table, d.profile, self._work)
+        last_wing, last_ballast = float(wing_angles[-1]), float(ballast_volumes[-1])
+        before_wing = float(wing_angles[-2]) if count > 1 else self.wing_angle
+        before_ballast = float(ballast_volumes[-2]) if count > 1 else self.ballast_volume
+        self.wing_velocity = (last_wing - before_wing) / dt
+        self.ballast_flow = (last_ballast - before_ballast) / dt
+        self.wing_angle = self.wing_target = last_wing
+        self.ballast_volume = self.ballast_target = last_ballast
+        for _ in range(count):
+            self.time += dt
+
     def reset(self, initial_state):
         """
         Put the body back to ``initial_state`` [X, Z, theta, u, w, q].
@@ -196,15 +220,8 @@ class Plant:
 
     def hydrostatic_pressure(self, depth):
         """Absolute pressure (Pa) at a depth (m) through the density profile."""
-        if depth <= 0.0:
-            return self._atmosphere
-        profile = self.dynamics.profile
-        if profile.shape[1] == 1:
-            return self._atmosphere + self._gravity * (depth * profile[1, 0])
-        depths = np.concatenate([[0.0], profile[0][(profile[0] > 0.0) & (profile[0] < depth)],
-                                 [depth]])
-        densities = np.array([kernel.density_at(z, profile) for z in depths])
-        return self._atmosphere + self._gravity * float(np.trapezoid(densities, depths))
+        return self._atmosphere + kernel.gauge_pressure(depth, self.dynamics.profile,
+                                                        self._gravity)
 
     def sensors(self):
         """Return what ideal sensors read now (SensorTruth: pressure port, FLU body axes)."""

@@ -35,6 +35,7 @@
       density: 1025.0             # kg/m^3, used when density_profile is empty
       # density_profile: [0.0, 1020.0, 10.0, 1027.0]  # flat [depth m, density kg/m^3, ...]; unset = constant
       current: 0.0                # m/s, uniform horizontal current along X
+      # current_profile: [0.0, 0.1, 10.0, 0.0]  # flat [depth m, current m/s, ...], added to current; unset = none
       gravity: 9.81               # m/s^2
       kinematic_viscosity: 1.05e-6  # m^2/s, sea water near 18 C
       atmospheric_pressure: 101325.0  # Pa

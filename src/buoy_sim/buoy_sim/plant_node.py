@@ -127,8 +127,8 @@ def model_parameter(section: str, key: str, spec, default):
                             read_only=True)
         return floating(name, default, description, spec.low, spec.high, read_only=True)
     if spec.kind == 'profile':
-        return floating_list(name, default, description + ': flat depth_m, density_kg_m3, '
-                             '...; unset = constant', read_only=True)
+        return floating_list(name, default, description + f': flat depth_m, {spec.unit}, '
+                             '...; unset = none', read_only=True)
     if spec.kind == 'choice':
         description += f': one of {", ".join(spec.choices)}'
     return text(name, default, description, read_only=True)
