@@ -328,6 +328,7 @@ class SafetyNode:
         """Act on a newly latched Trigger: the emergency command, then the status."""
         if trigger is None:
             return
+        self.run.on_latch(now)
         self.send_emergency(now)
         self.publish_status(now)
 
@@ -488,6 +489,11 @@ class Run:
         self.entered.add(event.to_phase)
         self.recorder.on_phase(now, event.to_phase)
         if event.to_phase == Phase.ABORT and self.abort_time is None:
+            self.abort_time = now
+
+    def on_latch(self, now):
+        """Take the supervisor's latch: the emergency ascent begins (if nothing began it before)."""
+        if self.abort_time is None:
             self.abort_time = now
 
     def on_trigger(self, trigger):
