@@ -3,7 +3,8 @@
 
 Usage::
 
-    mission check FILE...        validate, print the plan (exit 1 on a bad file)
+    mission check FILE...        validate, print the plan (exit 1 on a bad file); ``./buoy
+                                 mission check`` also rehearses it (buoy_campaign.rehearsal)
     mission start FILE           send it to the mission node (mission/start)
     mission abort [REASON]       safety/abort: emergency ascent, latched (the supervisor
                                  acts even when the mission node is wedged)
