@@ -214,10 +214,15 @@ def table_grid():
     return kernel.TABLE_ALPHA_MIN + kernel.TABLE_STEP * np.arange(kernel.TABLE_SIZE)
 
 
-def tabulate(model):
-    """Sample a model onto the kernel's table: rows C_L, C_D, centre of pressure."""
+def tabulate(model, lift_factor=1.0):
+    """
+    Sample a model onto the kernel's table: rows C_L, C_D, centre of pressure.
+
+    ``lift_factor`` scales C_L (and C_M with it, so the centre of pressure stays put).
+    """
     alpha = table_grid()
     cl, cd, cm = model.coefficients(alpha)
+    cl, cm = cl * lift_factor, cm * lift_factor
     normal = cl * np.cos(alpha) + cd * np.sin(alpha)
     centre = QUARTER_CHORD - cm * normal / (normal ** 2 + NORMAL_FORCE_FLOOR ** 2)
     return np.ascontiguousarray(np.vstack([cl, cd, np.clip(centre, 0.0, 1.0)]))

@@ -81,7 +81,7 @@ class Dynamics:
         self.params = params if params is not None else load_parameters()
         self.wing = wing if wing is not None else wing_model(self.params)
         self.packed = self.params.pack(hydrodynamics_on=hydrodynamics_on)
-        self.table = tabulate(self.wing)
+        self.table = tabulate(self.wing, self.params['hydrodynamics.lift_factor'])
         self.profile = self.params.profile_array()
         self.radius = self.params['vehicle.hull_diameter'] / 2.0
 

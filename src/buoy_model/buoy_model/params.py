@@ -64,6 +64,7 @@ SCHEMA = {
         'normal_force_90': Spec(0.1, 3.0, nullable=True),
         'sphere_drag_factor': Spec(0.1, 5.0),
         'pitch_damping': Spec(0.0, 10.0, 'N m s^2'),
+        'lift_factor': Spec(0.1, 3.0),
     },
     'environment': {
         'water_depth': Spec(0.5, 12000.0, 'm'),

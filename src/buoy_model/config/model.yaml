@@ -29,6 +29,7 @@
       normal_force_90: 0.0        # C_N at 90 deg; 0 = Viterna 1.11 + 0.018 AR
       sphere_drag_factor: 1.3     # appendage allowance on the smooth-sphere C_D(Re)
       pitch_damping: 5.6e-3       # N m s^2, quadratic rotational damping
+      lift_factor: 1.0            # scales the wing's C_L and C_M (a perturbation of the lift)
 
     environment:
       water_depth: 10.0           # m, H (the tank); the bottom the buoy rests on
