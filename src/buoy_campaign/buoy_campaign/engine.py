@@ -492,7 +492,7 @@ class Run:
             self.abort_time = now
 
     def on_latch(self, now):
-        """Take the supervisor's latch: the emergency ascent begins (if nothing began it before)."""
+        """Take the supervisor's latch: the emergency ascent begins, if nothing began it."""
         if self.abort_time is None:
             self.abort_time = now
 
@@ -530,7 +530,7 @@ class Run:
 
     def take_imu(self, sensors, now):
         """
-        A node takes the VN-100 messages since its last step (both nodes poll the IMU).
+        Give a node the VN-100 messages since its last step (both nodes poll the IMU).
 
         Its 50 Hz serve only freshness and the frozen check, so a node's take is one
         reading: noisy attitude and rate, or, frozen, the last reading repeated exactly.

@@ -44,7 +44,8 @@ def perturbation_overrides(perturbations, params_file=None):
         factor = 1.0 + p['drag']
         overrides['hydrodynamics.sphere_drag_factor'] = (
             nominal['hydrodynamics.sphere_drag_factor'] * factor)
-        overrides['hydrodynamics.zero_lift_drag'] = nominal['hydrodynamics.zero_lift_drag'] * factor
+        overrides['hydrodynamics.zero_lift_drag'] = (nominal['hydrodynamics.zero_lift_drag']
+                                                     * factor)
     if 'lift' in p:
         overrides['hydrodynamics.lift_factor'] = (nominal['hydrodynamics.lift_factor']
                                                   * (1.0 + p['lift']))

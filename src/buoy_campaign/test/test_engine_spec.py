@@ -26,17 +26,18 @@ def test_a_run_that_does_not_end_within_its_limit_is_lost(example):
 
 
 @pytest.mark.parametrize('fields, named', [
-    ({'faults': (FaultSpec('melt', 'hull', 'hold'),)}, "faults[0].kind: unknown fault kind 'melt'"),
-    ({'faults': (FaultSpec('leak', 'wing', 'hold'),)}, "faults[0].target: leak does not apply"),
+    ({'faults': (FaultSpec('melt', 'hull', 'hold'),)},
+     "faults[0].kind: unknown fault kind 'melt'"),
+    ({'faults': (FaultSpec('leak', 'wing', 'hold'),)}, 'faults[0].target: leak does not apply'),
     ({'faults': (FaultSpec('leak', 'hull'),)}, 'faults[0]: give at least one of'),
-    ({'faults': (FaultSpec('leak', 'hull', 'parking'),)}, "faults[0].at_phase: unknown phase"),
+    ({'faults': (FaultSpec('leak', 'hull', 'parking'),)}, 'faults[0].at_phase: unknown phase'),
     ({'faults': (FaultSpec('leak', 'hull', 'hold', duration=-1.0),)}, 'faults[0].duration'),
     ({'plant_overrides': {'vehicle.masss': 14.0}}, 'unknown key vehicle.masss'),
     ({'plant_overrides': {'environment.current': 9.0}}, 'environment.current = 9 is out of'),
     ({'seed': -1}, 'seed: must be an integer'),
 ])
 def test_a_bad_spec_is_refused_naming_what_is_wrong(example, fields, named):
-    with pytest.raises(RunSpecError, match=None) as error:
+    with pytest.raises(RunSpecError) as error:
         fly(RunSpec(example('hold_at_depth.yaml'), **fields))
     assert named in str(error.value)
 

@@ -2,7 +2,7 @@
 import math
 
 from buoy_control.machine import MissionMachine, NEXT_SEGMENT, TRANSITIONS
-from buoy_control.phases import ACTIVE_PHASES, Phase
+from buoy_control.phases import Phase
 import pytest
 
 ARGO = math.pi / 2
