@@ -28,7 +28,7 @@ from buoy_control.sensors import Sensors
 from buoy_drivers.command_guard import clip, DeadMan, RESEND, TRIP
 from buoy_drivers.protocols import dynamixel
 from buoy_log.summary import leg_angle
-from buoy_model import load_parameters, ParameterError, Plant
+from buoy_model import kernel, load_parameters, ParameterError, Plant
 from buoy_msgs.msg import BallastState
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
 from buoy_sim.emulators.ballast_emulator import STALL_DETECT_TIME
@@ -55,6 +55,7 @@ FAULT_TARGETS = {
 COMMAND_REFRESH = 1.0       # s: the mission node re-sends unchanged commands this often
 DEADMAN_CHECK_PERIOD = 0.1  # s between the actuator drivers' dead-man checks
 EPSILON = 1e-9              # s: times this close are the same instant
+NOISE_BLOCK = 4096          # normal draws taken from the generator at once
 PHASE_NAMES = {phase_name(p): p for p in Phase}
 
 
@@ -405,10 +406,12 @@ class Run:
                                           self.drivers['depth_driver'])
         self.power = PowerModel.load(spec.energy_params_file)
         self.rng = np.random.default_rng(spec.seed)
+        self._noise, self._drawn = [], NOISE_BLOCK
         self.time_limit = spec.time_limit or self.default_time_limit()
         self.mission_node = MissionNode(self)
         self.safety_node = SafetyNode(self, self.mission)
         self.now = 0.0
+        self.depth = self.plant.port_depth
         self.events, self.triggers = [], []
         self.flood = 0.0
         self.frozen_imu = None
@@ -507,7 +510,11 @@ class Run:
 
     # --- sensors -------------------------------------------------------------------------------
     def _normal(self):
-        return self.rng.standard_normal()
+        """One N(0, 1) draw of the run's generator (drawn in blocks: a call costs little)."""
+        if self._drawn >= NOISE_BLOCK:
+            self._noise, self._drawn = self.rng.standard_normal(NOISE_BLOCK).tolist(), 0
+        self._drawn += 1
+        return self._noise[self._drawn - 1]
 
     def _deliver(self, name, method, *args):
         latency = self.sensor_models[name].latency
@@ -524,8 +531,7 @@ class Run:
         """Poll the Keller (the depth driver's rate)."""
         if 'depth' in self.devices.silent:
             return
-        depth = self.depth_reading(self.plant.hydrostatic_pressure(self.plant.port_depth),
-                                   self._normal())
+        depth = self.depth_reading(self.plant.hydrostatic_pressure(self.depth), self._normal())
         self._deliver('depth', 'on_depth', depth, now)
 
     def take_imu(self, sensors, now):
@@ -591,7 +597,7 @@ class Run:
     # --- faults ----------------------------------------------------------------------------------
     def watch_faults(self, now):
         """Strike the faults whose conditions all hold now."""
-        depth = self.plant.port_depth
+        depth = self.depth
         mission_time = now - self.start_time
         for entry in self.faults:
             fault, armed = entry
@@ -661,12 +667,14 @@ class Run:
         actuators = self.actuators
         totals = actuators.totals
         before = totals.copy()
-        gauge = plant.hydrostatic_pressure(plant.port_depth) - plant.hydrostatic_pressure(0.0)
+        gauge = kernel.gauge_pressure(self.depth, plant.dynamics.profile,
+                                      plant.dynamics.params['environment.gravity'])
         wing_angles, volumes = actuators.steps(dt, count)
         if self.flood:
             volumes += self.flood
         plant.step_through(dt, wing_angles, volumes)
         self.now = plant.time
+        self.depth = plant.port_depth
         self.devices.watch_pump(self.now)
         self.power.add(totals - before, gauge, self.devices.servo.torque_enabled, count * dt,
                        self.recorder.phase)
@@ -678,7 +686,7 @@ class Run:
             return 'complete'
         aborting = self.abort_time is not None or (
             self.safety_node is not None and self.safety_node.supervisor.latched is not None)
-        surfaced = self.plant.port_depth < self.mission.limits.surface_depth
+        surfaced = self.depth < self.mission.limits.surface_depth
         if aborting and surfaced:
             if self.surface_time is None:
                 self.surface_time = self.now
@@ -727,6 +735,8 @@ class Run:
         cycles = measures['yos'] + sum(1 for _, _, target, _ in self.events
                                        if target == 'surface')
         measures.update(self.power.measures(cycles))
+        measures = {key: value if isinstance(value, str) or value is None else float(value)
+                    for key, value in measures.items()}
         return RunResult(outcome, cause, list(self.events), measures,
                          self.recorder.trajectory() if self.spec.keep_trajectory else None,
                          list(self.triggers))
@@ -755,7 +765,7 @@ class Recorder:
         """Take one sample of the truth."""
         run = self.run
         state = run.plant.state_vector
-        depth = run.plant.port_depth
+        depth = run.depth
         c = self.columns
         c['time'].append(now)
         c['x'].append(state[0])

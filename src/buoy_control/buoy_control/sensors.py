@@ -150,11 +150,13 @@ class VerticalVelocity:
     def __init__(self, window=VELOCITY_WINDOW):
         self.window = window
         self.samples = deque()
+        self._latest = (None, 0.0)    # (now, value) of the last value() since the last add
 
     def add(self, now, depth):
         """Add a depth (m) sampled at ``now`` s; forget samples older than the window."""
         self.samples.append((now, depth))
         self._forget(now)
+        self._latest = (None, 0.0)
 
     def _forget(self, now):
         while self.samples and now - self.samples[0][0] > self.window:
@@ -165,16 +167,26 @@ class VerticalVelocity:
         Return the slope at ``now`` s of the samples not older than the window.
 
         0.0 with fewer than 3 such samples or no time spread: a depth that stopped coming
-        gives no velocity once its samples are older than the window.
+        gives no velocity once its samples are older than the window. Asked again at the
+        same ``now`` with no sample added since, it returns the value it worked out.
         """
+        if self._latest[0] == now:
+            return self._latest[1]
         self._forget(now)
+        self._latest = (now, self._slope())
+        return self._latest[1]
+
+    def _slope(self):
         n = len(self.samples)
         if n < 3:
             return 0.0
         t0 = self.samples[0][0]
-        mean_t = sum(t - t0 for t, _ in self.samples) / n
-        mean_z = sum(z for _, z in self.samples) / n
-        spread = sum((t - t0 - mean_t) ** 2 for t, _ in self.samples)
+        times = [t - t0 for t, _ in self.samples]
+        depths = [z for _, z in self.samples]
+        mean_t = sum(times) / n
+        mean_z = sum(depths) / n
+        offsets = [t - mean_t for t in times]
+        spread = sum([d ** 2 for d in offsets])
         if spread <= 0.0:
             return 0.0
-        return sum((t - t0 - mean_t) * (z - mean_z) for t, z in self.samples) / spread
+        return sum([d * (z - mean_z) for d, z in zip(offsets, depths)]) / spread
