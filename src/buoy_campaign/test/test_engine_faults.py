@@ -57,3 +57,33 @@ def test_a_fault_whose_phase_never_comes_never_strikes(example, flown):
     assert result.outcome == 'complete'
     assert not [t for t in result.triggers if t[1] == 'fault']
     assert math.isnan(result.measures['time_to_surface_after_abort'])
+
+
+SHALLOW = """name: hold-shallow
+water_depth: 10.0
+limits:
+  max_depth: 4.0
+  mission_timeout: 3000
+  stale_after: {depth: 3.0, imu: 3.0, hull: 10.0, wing: 3.0, ballast: 4.0}
+  heartbeat_timeout: 6.0
+segments:
+  - hold: {depth: 2.0, duration: 1800, dead_band: 0.3}
+"""
+
+
+def test_a_flood_heavier_than_the_pump_sinks_through_max_depth_and_surfaces_after(
+        tmp_path, flown):
+    path = tmp_path / 'hold_shallow.yaml'        # the over_depth scenario's mission
+    path.write_text(SHALLOW)
+    fault = FaultSpec('flood', 'plant', 'hold', at_depth=1.5, duration=30.0, value=0.8)
+    result = flown(RunSpec(str(path), faults=(fault,)))
+    assert result.outcome == 'aborted' and result.cause == 'over_depth'
+    assert result.measures['max_depth'] > 4.0
+    assert result.measures['time_to_surface_after_abort'] <= 300
+
+
+def test_a_safety_node_respawned_within_the_dead_man_timeout_takes_over(example, flown):
+    fault = FaultSpec('silence', 'safety', 'hold', at_depth=1.5, duration=3.0)
+    result = flown(RunSpec(example('hold_at_depth.yaml'), faults=(fault,)))
+    assert result.outcome == 'complete'
+    assert not [t for t in result.triggers if t[1] not in ('fault',)]
