@@ -418,6 +418,7 @@ class Run:
         self.pending = []             # heap of (time, order, action, args): deliveries, faults
         self._order = 0
         self.faults = [[fault, None] for fault in spec.faults]   # [spec, strike time]
+        self.unstruck = len(self.faults)
         self.entered = set()          # phases entered so far
         self.abort_time = self.surface_time = None
         self.recorder = Recorder(self)
@@ -610,6 +611,7 @@ class Run:
             if fault.at_depth is not None and depth < fault.at_depth:
                 continue
             entry[1] = now + fault.delay
+            self.unstruck -= 1
             self.schedule(now + fault.delay, self.strike, fault)
 
     def strike(self, fault):
@@ -665,8 +667,6 @@ class Run:
         if count <= 0:
             return
         actuators = self.actuators
-        totals = actuators.totals
-        before = totals.copy()
         gauge = kernel.gauge_pressure(self.depth, plant.dynamics.profile,
                                       plant.dynamics.params['environment.gravity'])
         wing_angles, volumes = actuators.steps(dt, count)
@@ -676,7 +676,7 @@ class Run:
         self.now = plant.time
         self.depth = plant.port_depth
         self.devices.watch_pump(self.now)
-        self.power.add(totals - before, gauge, self.devices.servo.torque_enabled, count * dt,
+        self.power.add(actuators.totals, gauge, self.devices.servo.torque_enabled, count * dt,
                        self.recorder.phase)
 
     def finished(self):
@@ -716,7 +716,8 @@ class Run:
                 if task.due <= now + EPSILON:
                     task.action(now)
                     task.due += task.period
-            self.watch_faults(now)
+            if self.unstruck:
+                self.watch_faults(now)
             outcome = self.finished()
         return self.result(outcome or 'lost')
 

@@ -66,10 +66,14 @@ class Actuators:
         self.servo, self.pump = servo, pump
         self._servo = np.zeros(len(SERVO_FIELDS))
         self._pump = np.zeros(len(PUMP_FIELDS))
-        self.totals = np.zeros(N_TOTALS)
+        self.totals = np.zeros(N_TOTALS)      # of the last steps() call
 
     def steps(self, dt, count):
-        """Move both through ``count`` steps; returns (wing angles, volumes) after each."""
+        """
+        Move both through ``count`` steps; returns (wing angles, volumes) after each.
+
+        ``totals`` then holds what these steps added (PUMPED_OUT, PUMP_RUNNING, SERVO_MOVING).
+        """
         servo, pump = self.servo, self.pump
         packed_servo, packed_pump = self._servo, self._pump
         packed_servo[:] = (servo.angle, servo.goal, servo.rate,
@@ -77,6 +81,7 @@ class Actuators:
         packed_pump[:] = (pump.volume, pump.target, pump.max_flow_rate, pump.min_volume,
                           pump.max_volume, 1.0 if pump.jammed else 0.0)
         wing_angles, volumes = np.empty(count), np.empty(count)
+        self.totals.fill(0.0)
         servo.velocity, pump.flow_rate = actuator_steps(dt, packed_servo, packed_pump,
                                                         wing_angles, volumes, self.totals)
         servo.angle, pump.volume = float(packed_servo[0]), float(packed_pump[0])

@@ -3,6 +3,7 @@ import math
 
 from buoy_campaign.stepper import (Actuators, PUMP_RUNNING, PUMPED_OUT, SERVO_MOVING)
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
+import numpy as np
 import pytest
 
 DT = 0.01
@@ -28,6 +29,7 @@ def test_actuator_steps_follow_the_emulators_models_step_by_step(
     reference_pump.step(0.0)
     actuators = Actuators(servo, pump)
     moving = running = pumped_out = 0.0
+    totals = np.zeros(3)
     for index in range(1, 201):
         before_angle, before_volume = reference_servo.angle, reference_pump.volume
         reference_servo.step(index * DT)
@@ -36,14 +38,15 @@ def test_actuator_steps_follow_the_emulators_models_step_by_step(
         running += DT if reference_pump.flow_rate != 0.0 else 0.0
         pumped_out += max(0.0, before_volume - reference_pump.volume)
         angles, volumes = actuators.steps(DT, 1)
+        totals += actuators.totals
         # The models step to absolute times: their dt carries the rounding of the times.
         assert angles[0] == pytest.approx(reference_servo.angle, abs=1e-12)
         assert volumes[0] == pytest.approx(reference_pump.volume, abs=1e-15)
         assert servo.velocity == pytest.approx(reference_servo.velocity, abs=1e-9)
         assert pump.flow_rate == pytest.approx(reference_pump.flow_rate, abs=1e-12)
-    assert actuators.totals[SERVO_MOVING] == pytest.approx(moving)
-    assert actuators.totals[PUMP_RUNNING] == pytest.approx(running)
-    assert actuators.totals[PUMPED_OUT] == pytest.approx(pumped_out)
+    assert totals[SERVO_MOVING] == pytest.approx(moving)
+    assert totals[PUMP_RUNNING] == pytest.approx(running)
+    assert totals[PUMPED_OUT] == pytest.approx(pumped_out)
 
 
 def test_many_steps_in_one_call_end_where_single_steps_end():
