@@ -20,12 +20,12 @@ from dataclasses import dataclass, field
 import heapq
 import math
 
-from buoy_control.machine import MissionMachine
+from buoy_control.machine import COMMAND_REFRESH, MissionMachine
 from buoy_control.phases import Phase, phase_name
 from buoy_control.safety import (EMERGENCY_MARGIN, Heartbeat, MISSION_ABORT, OVERTIME_GRACE,
                                  SafetyLimits, SafetySupervisor)
 from buoy_control.sensors import Sensors
-from buoy_drivers.command_guard import clip, DeadMan, RESEND, TRIP
+from buoy_drivers.command_guard import clip, DeadMan, DEADMAN_CHECK_PERIOD, RESEND, TRIP
 from buoy_drivers.protocols import dynamixel
 from buoy_log.summary import leg_angle
 from buoy_model import kernel, load_parameters, ParameterError, Plant
@@ -52,8 +52,6 @@ FAULT_TARGETS = {
     'stall': frozenset({'ballast'}),
     'flood': frozenset({'plant'}),
 }
-COMMAND_REFRESH = 1.0       # s: the mission node re-sends unchanged commands this often
-DEADMAN_CHECK_PERIOD = 0.1  # s between the actuator drivers' dead-man checks
 EPSILON = 1e-9              # s: times this close are the same instant
 NOISE_BLOCK = 4096          # normal draws taken from the generator at once
 PHASE_NAMES = {phase_name(p): p for p in Phase}

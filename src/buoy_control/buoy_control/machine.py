@@ -27,6 +27,7 @@ WING_TOLERANCE = math.radians(2.0)   # rad: a wing this close to its target has 
 ANSWER_TOLERANCE_ANGLE = math.radians(1.0)   # rad: servo goal equals the command
 ANSWER_TOLERANCE_VOLUME = 2e-6       # m^3: pump target equals the command
 REVERSAL_SPEED = 0.005               # m/s: the motion has reversed beyond this speed
+COMMAND_REFRESH = 1.0   # s: the mission node re-sends its commands this often when unchanged
 
 
 @dataclass(frozen=True)

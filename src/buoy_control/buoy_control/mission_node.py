@@ -25,12 +25,10 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from . import ros_io
-from .machine import MissionMachine
+from .machine import COMMAND_REFRESH, MissionMachine
 from .mission import load_mission, MissionError, Problem
 from .phases import Phase, phase_name
 from .plan import make_plan, Physics
-
-COMMAND_REFRESH = 1.0   # s: commands are re-sent this often even when unchanged
 
 PARAMETERS = (
     floating('control_rate', 10.0, 'State machine steps per second, Hz', 1.0, 100.0),

@@ -27,9 +27,8 @@ from buoy_msgs.msg import SafetyStatus
 from buoy_runtime.parameters import floating, require, text
 
 from . import driver_base
-from .command_guard import CommandGuard, TRIP
+from .command_guard import CommandGuard, DEADMAN_CHECK_PERIOD, TRIP
 
-DEADMAN_CHECK_PERIOD = 0.1      # s of the node clock between dead-man checks
 FAULT_DEADMAN = 'deadman'
 
 

@@ -18,6 +18,7 @@ import math
 TRIP = 'trip'          # DeadMan.check: the timeout has just passed: go to the safe state
 RESEND = 'resend'      # DeadMan.check: still tripped: send the safe state again
 RESEND_PERIOD = 1.0    # s between safe-state re-sends while tripped
+DEADMAN_CHECK_PERIOD = 0.1   # s of the node clock between a driver's dead-man checks
 
 
 def clip(value: float, low: float, high: float) -> float:
