@@ -32,6 +32,7 @@ from buoy_model import kernel, load_parameters, ParameterError, Plant
 from buoy_msgs.msg import BallastState
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
 from buoy_sim.emulators.ballast_emulator import STALL_DETECT_TIME
+from buoy_sim.emulators.values import HullTruth
 from buoy_sim.plant_source import DEFAULT_FLOOD
 import numpy as np
 
@@ -54,6 +55,7 @@ FAULT_TARGETS = {
 }
 EPSILON = 1e-9              # s: times this close are the same instant
 NOISE_BLOCK = 4096          # normal draws taken from the generator at once
+HULL_AIR = HullTruth()      # the hull's air as the plant gives it to the hull board: constant
 PHASE_NAMES = {phase_name(p): p for p in Phase}
 
 
@@ -554,7 +556,8 @@ class Run:
         if 'hull' in self.devices.silent:
             return
         model = self.sensor_models['hull']
-        pressure = quantised(101325.0 + model.noise[0] * self._normal(), model.quantum)
+        pressure = quantised(HULL_AIR.internal_pressure + model.noise[0] * self._normal(),
+                             model.quantum)
         self._deliver('hull', 'on_hull', pressure, 'leak' in self.devices.active)
 
     def sample_wing(self, now):
