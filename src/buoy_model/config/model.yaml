@@ -29,12 +29,14 @@
       normal_force_90: 0.0        # C_N at 90 deg; 0 = Viterna 1.11 + 0.018 AR
       sphere_drag_factor: 1.3     # appendage allowance on the smooth-sphere C_D(Re)
       pitch_damping: 5.6e-3       # N m s^2, quadratic rotational damping
+      lift_factor: 1.0            # scales the wing's C_L and C_M (a perturbation of the lift)
 
     environment:
       water_depth: 10.0           # m, H (the tank); the bottom the buoy rests on
       density: 1025.0             # kg/m^3, used when density_profile is empty
       # density_profile: [0.0, 1020.0, 10.0, 1027.0]  # flat [depth m, density kg/m^3, ...]; unset = constant
       current: 0.0                # m/s, uniform horizontal current along X
+      # current_profile: [0.0, 0.1, 10.0, 0.0]  # flat [depth m, current m/s, ...], added to current; unset = none
       gravity: 9.81               # m/s^2
       kinematic_viscosity: 1.05e-6  # m^2/s, sea water near 18 C
       atmospheric_pressure: 101325.0  # Pa
