@@ -27,6 +27,7 @@ WORKSPACE_PACKAGES = {path.name for path in PACKAGES}
 # Python module -> rosdep key (rosdistro's rosdep/python.yaml, or rosdep/buoy.yaml).
 PYTHON_KEYS = {
     'control': 'python-control-pip',  # a pip key
+    'distributed': 'python3-dask-distributed-pip',  # a pip key of rosdep/buoy.yaml (dask too)
     'foxglove': 'python3-foxglove-sdk-pip',  # a pip key of rosdep/buoy.yaml (not in rosdistro)
     'hypothesis': 'python3-hypothesis',
     'matplotlib': 'python3-matplotlib',
@@ -34,12 +35,15 @@ PYTHON_KEYS = {
     'mcap_ros2': 'mcap-ros2-support',
     'numba': 'python3-numba',
     'numpy': 'python3-numpy',
+    'pandas': 'python3-pandas',
+    'pyarrow': 'python3-pyarrow-pip',  # a pip key of rosdep/buoy.yaml
     'pytest': 'python3-pytest',
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',
     'serial': 'python3-serial',
     'tqdm': 'python3-tqdm',
     'websockets': 'python3-websockets',
+    'xarray': 'python3-xarray-pip',  # a pip key of rosdep/buoy.yaml
     'yaml': 'python3-yaml',
 }
 
