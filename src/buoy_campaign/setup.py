@@ -14,6 +14,7 @@ setup(
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/campaigns', glob('campaigns/*.yaml')),
+        ('share/' + PACKAGE + '/campaigns/missions', glob('campaigns/missions/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -121,6 +121,6 @@ def test_also_sets_more_keys_to_the_factor_value():
         load_campaign(text, campaign('inline.yaml'))
 
 
-@pytest.mark.parametrize('name', sorted(os.listdir(SHIPPED)))
+@pytest.mark.parametrize('name', sorted(n for n in os.listdir(SHIPPED) if n.endswith('.yaml')))
 def test_the_shipped_campaigns_are_valid(name):
     assert load_campaign_file(os.path.join(SHIPPED, name)).size > 0
