@@ -100,8 +100,17 @@ def main(argv=None):
     by_index = {run.index: run for run in runs}
     bar = tqdm(total=len(runs), unit='run', file=sys.stderr, disable=not sys.stderr.isatty())
 
+    if args.trajectories:
+        (out / 'trajectories').mkdir()
+
     def on_result(outcome):
         bar.update()
+        if args.trajectories and outcome.trajectory:
+            outputs.write_trajectory(out / 'trajectories' / f'run-{outcome.index:05d}.nc',
+                                     campaign, by_index[outcome.index], outcome.trajectory,
+                                     outcome.events)
+        if args.run is None:
+            outcome.trajectory = None      # written: a large campaign keeps only its table
         if outcome.error is not None:
             failed.append(outcome.index)
             bar.write(f'FAILED {describe_run(by_index[outcome.index])}: {outcome.row["cause"]}'
@@ -127,7 +136,7 @@ def main(argv=None):
 
 
 def write_outputs(campaign, runs, results, out, args):
-    """Write the results and outcome tables, trajectories, a bag (``--run``) and plots."""
+    """Write the results and outcome tables, the bag of ``--run`` N, and the plots."""
     frame = outputs.results_frame(campaign, results)
     paths = outputs.write_results(frame, out)
     table = outputs.outcome_tables(campaign, frame)
@@ -138,12 +147,7 @@ def write_outputs(campaign, runs, results, out, args):
         for result in errors:
             (out / 'errors' / f'run-{result.index:05d}.txt').write_text(result.error)
     flown = [(run, result) for run, result in zip(runs, results) if result.trajectory]
-    if args.trajectories and flown:
-        (out / 'trajectories').mkdir()
-        for run, result in flown:
-            outputs.write_trajectory(out / 'trajectories' / f'run-{run.index:05d}.nc',
-                                     campaign, run, result.trajectory, result.events)
-    if args.run is not None and flown:
+    if flown:
         from .bag import write_run_bag
         run, result = flown[0]
         if run.mission_text is None:
