@@ -12,6 +12,7 @@
   <exec_depend>buoy_drivers</exec_depend>
   <exec_depend>buoy_log</exec_depend>
   <exec_depend>buoy_model</exec_depend>
+  <exec_depend>buoy_msgs</exec_depend>
   <exec_depend>buoy_sim</exec_depend>
   <exec_depend>python3-dask-distributed-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

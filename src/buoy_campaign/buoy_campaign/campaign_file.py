@@ -36,6 +36,8 @@ FAULT_KINDS = tuple(sorted(f'{target}.{kind}' for kind, targets in engine.FAULT_
                            for target in targets))
 DISTRIBUTIONS = ('grid', 'choice', 'uniform', 'normal')
 NORMAL_TRUNCATION = 3.0     # normal draws are redrawn beyond this many standard deviations
+# name -> (low, high, unit, ...) of the model perturbations the engine turns into overrides.
+PERTURBATIONS = getattr(engine, 'PERTURBATIONS', {})
 PHASES = tuple(phase.name.lower() for phase in Phase
                if phase not in (Phase.IDLE, Phase.COMPLETE))
 
@@ -173,9 +175,10 @@ def build_run(campaign, index, seed, values):
     mission = targets.get('mission', campaign.missions[0])
     overrides = {key[len('plant.'):]: value for key, value in targets.items()
                  if key.startswith('plant.')}
-    overrides.update(engine.perturbation_overrides(
-        {key[len('perturb.'):]: value for key, value in targets.items()
-         if key.startswith('perturb.')}))
+    perturbations = {key[len('perturb.'):]: value for key, value in targets.items()
+                     if key.startswith('perturb.')}
+    if perturbations:
+        overrides.update(engine.perturbation_overrides(perturbations))
     mission_values = {key[len('mission.'):]: value for key, value in targets.items()
                       if key.startswith('mission.')}
     mission_text = None
@@ -311,7 +314,7 @@ class _CampaignReader(_Reader):
             return True
         if head == 'plant' and rest in self.plant_keys:
             return True
-        if head == 'perturb' and rest in engine.PERTURBATIONS:
+        if head == 'perturb' and rest in PERTURBATIONS:
             return True
         if head == 'mission' and rest:
             try:
@@ -324,7 +327,7 @@ class _CampaignReader(_Reader):
                        'parameters: vehicle.mass, environment.current, ...)')
         elif head == 'perturb':
             message = (f"unknown perturbation '{rest}' (allowed: "
-                       f'{", ".join(sorted(engine.PERTURBATIONS))})')
+                       f'{", ".join(sorted(PERTURBATIONS)) or "none yet"})')
         else:
             message = ('unknown factor (allowed: plant.SECTION.KEY, perturb.NAME, '
                        f'mission.KEY, {", ".join(FAULT_KEYS)})')
@@ -419,7 +422,7 @@ class _CampaignReader(_Reader):
                 message = f'{value:g} s: a time must not be negative'
             elif head in ('plant', 'perturb'):
                 low, high, unit = (self.plant_keys[rest] if head == 'plant'
-                                   else engine.PERTURBATIONS[rest][:3])
+                                   else PERTURBATIONS[rest][:3])
                 if not low <= value <= high:
                     message = (f'{value:g} {unit} is outside {low:g}..{high:g} {unit}'
                                + (' (the normal reaches mean +- 3 sd)'
