@@ -75,13 +75,20 @@ def read_results(directory):
 
 
 def factor_levels(campaign, frame):
-    """{factor key: Series of its level per run}: discrete levels, or continuous ones binned."""
+    """
+    Return {factor key: Series of its level per run}, categorical in the order of the levels.
+
+    Discrete factors with more than one level keep their levels; continuous ones are binned.
+    """
     levels = {}
     for factor in campaign.factors:
         column = frame[factor.key]
         if factor.is_discrete:
-            if len(factor.values) > 1:
-                levels[factor.key] = column.astype(str)
+            if len(factor.values) > 1:      # the levels in the file's order
+                names = [os.path.basename(v) if factor.key == 'mission' else str(v)
+                         for v in factor.values]
+                levels[factor.key] = pd.Series(pd.Categorical(column.astype(str),
+                                                              categories=names))
         else:
             binned = pd.cut(column.astype(float), BINS)
             levels[factor.key] = binned.cat.rename_categories(
