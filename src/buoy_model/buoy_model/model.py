@@ -81,8 +81,8 @@ class Dynamics:
         self.params = params if params is not None else load_parameters()
         self.wing = wing if wing is not None else wing_model(self.params)
         self.packed = self.params.pack(hydrodynamics_on=hydrodynamics_on)
-        self.table = tabulate(self.wing)
-        self.profile = self.params.density_profile_array()
+        self.table = tabulate(self.wing, self.params['hydrodynamics.lift_factor'])
+        self.profile = self.params.profile_array()
         self.radius = self.params['vehicle.hull_diameter'] / 2.0
 
     def with_parameters(self, **changes):
