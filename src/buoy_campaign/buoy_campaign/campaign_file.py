@@ -20,14 +20,21 @@ import zlib
 from buoy_control import schema
 from buoy_control.mission import _Reader, describe, load_mission, MissionError, Problem
 from buoy_control.phases import Phase
+from buoy_model import load_parameters, ParameterError
 from buoy_model.params import SCHEMA as PLANT_SCHEMA
 import numpy as np
 import yaml
 
-from . import engine
+from . import engine, sea
 
-MEASURES = ('duration', 'time_to_surface_after_abort', 'park_rms', 'park_max', 'yos',
-            'distance', 'glide_angle', 'energy_J', 'max_depth', 'first_failing_check')
+# The measures of a run (the engine's), and those a campaign reports when it names none.
+DEFAULT_MEASURES = ('duration', 'time_to_surface_after_abort', 'park_rms', 'park_max', 'yos',
+                    'distance', 'glide_angle', 'energy_J', 'energy_per_cycle_J', 'max_depth',
+                    'first_failing_check')
+MEASURES = DEFAULT_MEASURES + (
+    'glide_angle_dive', 'glide_angle_climb', 'energy_pump_J', 'energy_servo_J',
+    'energy_hotel_J', 'cycles', 'endurance_cycles') + tuple(
+    f'energy_{phase.name.lower()}_J' for phase in Phase)
 FAULT_KEYS = ('fault.kind', 'fault.phase', 'fault.time', 'fault.depth', 'fault.delay',
               'fault.duration', 'fault.value')
 NO_FAULT = 'none'
@@ -36,8 +43,6 @@ FAULT_KINDS = tuple(sorted(f'{target}.{kind}' for kind, targets in engine.FAULT_
                            for target in targets))
 DISTRIBUTIONS = ('grid', 'choice', 'uniform', 'normal')
 NORMAL_TRUNCATION = 3.0     # normal draws are redrawn beyond this many standard deviations
-# name -> (low, high, unit, ...) of the model perturbations the engine turns into overrides.
-PERTURBATIONS = getattr(engine, 'PERTURBATIONS', {})
 PHASES = tuple(phase.name.lower() for phase in Phase
                if phase not in (Phase.IDLE, Phase.COMPLETE))
 
@@ -178,7 +183,7 @@ def build_run(campaign, index, seed, values):
     perturbations = {key[len('perturb.'):]: value for key, value in targets.items()
                      if key.startswith('perturb.')}
     if perturbations:
-        overrides.update(engine.perturbation_overrides(perturbations))
+        overrides.update(sea.perturbation_overrides(perturbations, campaign.plant_params))
     mission_values = {key[len('mission.'):]: value for key, value in targets.items()
                       if key.startswith('mission.')}
     mission_text = None
@@ -270,11 +275,11 @@ class _CampaignReader(_Reader):
 
     def measures(self, node):
         if node is None:
-            return MEASURES
+            return DEFAULT_MEASURES
         if not isinstance(node, yaml.SequenceNode) or not node.value:
             self.problem(node, 'measure', 'must be a non-empty list of measures '
                          f'({", ".join(MEASURES)})')
-            return MEASURES
+            return DEFAULT_MEASURES
         names = []
         for index, item in enumerate(node.value):
             name = self.value(item)
@@ -314,7 +319,7 @@ class _CampaignReader(_Reader):
             return True
         if head == 'plant' and rest in self.plant_keys:
             return True
-        if head == 'perturb' and rest in PERTURBATIONS:
+        if head == 'perturb' and rest in sea.PERTURBATIONS:
             return True
         if head == 'mission' and rest:
             try:
@@ -327,7 +332,7 @@ class _CampaignReader(_Reader):
                        'parameters: vehicle.mass, environment.current, ...)')
         elif head == 'perturb':
             message = (f"unknown perturbation '{rest}' (allowed: "
-                       f'{", ".join(sorted(PERTURBATIONS)) or "none yet"})')
+                       f'{", ".join(sea.PERTURBATIONS)})')
         else:
             message = ('unknown factor (allowed: plant.SECTION.KEY, perturb.NAME, '
                        f'mission.KEY, {", ".join(FAULT_KEYS)})')
@@ -398,11 +403,7 @@ class _CampaignReader(_Reader):
 
     def levels_allowed(self, node, factor, key, dotted):
         """Check every level (or the distribution's reach) against what ``key`` takes."""
-        if factor.kind == 'normal':
-            mean, sd = factor.values
-            reach = (mean - NORMAL_TRUNCATION * sd, mean + NORMAL_TRUNCATION * sd)
-        else:
-            reach = factor.values
+        reach = _reach(factor)
         head, _, rest = key.partition('.')
         problems = []
         for value in reach:
@@ -420,9 +421,8 @@ class _CampaignReader(_Reader):
                 message = f'must be a number, got {describe(value)}'
             elif key in FAULT_KEYS and value < 0:
                 message = f'{value:g} s: a time must not be negative'
-            elif head in ('plant', 'perturb'):
-                low, high, unit = (self.plant_keys[rest] if head == 'plant'
-                                   else PERTURBATIONS[rest][:3])
+            elif head == 'plant':
+                low, high, unit = self.plant_keys[rest]
                 if not low <= value <= high:
                     message = (f'{value:g} {unit} is outside {low:g}..{high:g} {unit}'
                                + (' (the normal reaches mean +- 3 sd)'
@@ -446,6 +446,48 @@ class _CampaignReader(_Reader):
                     'fault.time s after the start, or fault.depth)'))
 
 
+def _reach(factor):
+    """Return the values that bound a factor: its levels, or its distribution's ends."""
+    if factor.kind != 'normal':
+        return factor.values
+    mean, sd = factor.values
+    return (mean - NORMAL_TRUNCATION * sd, mean + NORMAL_TRUNCATION * sd)
+
+
+def check_model_factors(reader, campaign):
+    """
+    Give the model each plant or perturbation factor's levels (or reach), one at a time.
+
+    buoy_model's own validation then names what the ranges alone cannot see: a value against
+    the other parameters (a pendulum outside the hull), or a perturbation taking a parameter
+    out of its range. The plant parameters file is checked first, on its line.
+    """
+    try:
+        load_parameters(campaign.plant_params)
+    except (ParameterError, OSError) as error:
+        reader.problems.append(Problem(campaign.lines.get('plant_params', 1), 'plant_params',
+                                       str(error)))
+        return
+    for factor in campaign.factors:
+        heads = {target.partition('.')[0] for target in factor.targets}
+        if not heads & {'plant', 'perturb'}:
+            continue
+        for value in _reach(factor):
+            overrides = {target[len('plant.'):]: value for target in factor.targets
+                         if target.startswith('plant.')}
+            perturbations = {target[len('perturb.'):]: value for target in factor.targets
+                             if target.startswith('perturb.')}
+            try:
+                if perturbations:
+                    overrides.update(sea.perturbation_overrides(perturbations,
+                                                                campaign.plant_params))
+                load_parameters(campaign.plant_params, overrides)
+            except (ParameterError, ValueError) as error:
+                reader.problems.append(Problem(factor.line, f'vary.{factor.key}',
+                                               f'{value!r}: the model refuses it: {error}'))
+                break
+
+
 def check_mission_factors(reader, campaign):
     """Apply each mission factor's levels (or bounds) to each mission and validate the result."""
     for factor in campaign.factors:
@@ -453,9 +495,7 @@ def check_mission_factors(reader, campaign):
             continue
         dotted = f'vary.{factor.key}'
         keys = [target[len('mission.'):] for target in factor.targets]
-        reach = factor.values if factor.kind != 'normal' else (
-            factor.values[0] - NORMAL_TRUNCATION * factor.values[1],
-            factor.values[0] + NORMAL_TRUNCATION * factor.values[1])
+        reach = _reach(factor)
         for path in campaign.missions:
             with open(path, encoding='utf-8') as stream:
                 text = stream.read()
@@ -555,6 +595,8 @@ def load_campaign(text, source='<campaign>'):
         missions=missions, factors=factors, measures=reader.measures(_child(root, 'measure')),
         source=source, lines=reader.lines)
     check_mission_factors(reader, campaign)
+    if not any(p.key == 'plant_params' for p in reader.problems):
+        check_model_factors(reader, campaign)
     if reader.problems:
         raise CampaignError(source, reader.problems)
     return campaign

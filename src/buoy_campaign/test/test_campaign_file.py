@@ -24,11 +24,14 @@ def test_a_bad_file_gets_every_problem_with_its_line_and_key():
         (10, 'vary.plant.vehicle.mass.uniform'), (11, 'vary.plant.wing.chord'),
         (12, 'vary.plant.vehicle.span.poisson'), (13, 'vary.fault.kind'),
         (14, 'vary.fault.phase'), (15, 'vary.mission.segments[0].hold.dead_band'),
-        (16, 'vary.mission.segments[3].glide.yos'), (17, 'measure[1]')]
+        (16, 'vary.mission.segments[3].glide.yos'), (17, 'vary.plant.vehicle.pendulum_offset'),
+        (18, 'vary.perturb.drag'), (19, 'measure[1]')]
     lines = caught.value.lines()
     assert lines[0] == f'{campaign("bad.yaml")}:2: runs: 0 is outside 1..1000000'
     assert "'hull.stall'" in lines[10] and "'sinking'" in lines[11]
     assert 'short_hold.yaml invalid' in lines[12] and '500 m is outside' in lines[12]
+    assert '0.2: the model refuses it' in lines[14] and 'inside the hull' in lines[14]
+    assert '-2.0: the model refuses it' in lines[15]
 
 
 @pytest.mark.parametrize('text, line, key, words', [

@@ -86,13 +86,12 @@ def test_a_run_that_raises_is_named_with_its_rerun(tmp_path, capsys):
                       campaign=os.path.join(CAMPAIGNS, 'one_bad_run.yaml'))
     assert status == cli.EXIT_RUN_FAILED
     frame = read_results(out)
-    assert list(frame['outcome']) == [frame['outcome'][0], 'error']
-    assert frame['outcome'][0] != 'error'
-    assert 'pendulum_offset' in frame['cause'][1]
+    assert list(frame['outcome'] == 'error') == [False, False, False, True]
+    assert 'wing.chord' in frame['cause'][3]
     err = capsys.readouterr().err
-    assert 'FAILED run 1 (seed ' in err and 'plant.vehicle.pendulum_offset=0.2' in err
-    assert '--run 1' in err
-    assert 'ParameterError' in (out / 'errors' / 'run-00001.txt').read_text()
+    assert 'FAILED run 3 (seed ' in err and 'plant.vehicle.span=0.5, plant.wing.chord=0.2' in err
+    assert '--run 3' in err
+    assert 'ParameterError' in (out / 'errors' / 'run-00003.txt').read_text()
 
 
 def test_bad_arguments_and_files_exit_2(tmp_path, capsys):

@@ -14,4 +14,6 @@ vary:
   fault.phase: {grid: [hold, sinking]}
   mission.segments[0].hold.dead_band: {grid: [0.3, 500]}
   mission.segments[3].glide.yos: {grid: [1]}
+  plant.vehicle.pendulum_offset: {grid: [0.14, 0.2]}
+  perturb.drag: {grid: [0.3, -2.0]}
 measure: [duration, happiness]
