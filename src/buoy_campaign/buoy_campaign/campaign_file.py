@@ -12,6 +12,7 @@ run N's seed and its random draws depend only on the campaign's ``seed``, N and 
 key (:func:`expand`), never on the number of workers or the order runs finish in.
 """
 from dataclasses import dataclass, field
+import functools
 import itertools
 import math
 import os
@@ -124,7 +125,7 @@ class Campaign:
         """Return the grid factors, the mission first when there are several."""
         return [f for f in self.factors if f.is_grid]
 
-    @property
+    @functools.cached_property
     def points(self):
         """Every combination of the grid factors' levels, as {key: level}, in file order."""
         keys = [f.key for f in self.grid]
@@ -150,10 +151,6 @@ class Campaign:
     def expand(self):
         """Return every run, in index order."""
         return [self.run(index) for index in range(self.size)]
-
-    def discrete_factors(self):
-        """Return the keys of the factors with a few levels, more than one (tables count them)."""
-        return [f.key for f in self.factors if f.is_discrete and len(f.values) > 1]
 
 
 def draw(factor, seed, index):
