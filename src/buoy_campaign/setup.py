@@ -13,6 +13,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/campaigns', glob('campaigns/*.yaml')),
+        ('share/' + PACKAGE + '/campaigns/missions', glob('campaigns/missions/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -23,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'mission_check = buoy_campaign.rehearsal:main',
+            'campaign = buoy_campaign.cli:main',
         ],
     },
 )
