@@ -6,7 +6,8 @@ at the live graph (which topics its nodes publish). Then: the mission completed 
 phases its plan lists, in order; the bag holds every topic of the graph; ``replay`` of the bag
 reproduces its transitions, and a copy with one recorded transition taken out diverges there.
 The bag also shows the closed loop: park held within its dead band, X advancing through
-every yo (the wings flip only once the buoy turns), on the plant's truth.
+every yo (the wings flip only once the buoy turns), on the plant's truth. And the headless
+campaign engine, flying the same mission from the same files, predicts the graph's phases.
 """
 from dataclasses import dataclass
 import json
@@ -18,6 +19,8 @@ import sys
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from buoy_campaign.engine import fly, PHASE_NAMES, RunSpec
+from buoy_control import replay as comparison
 from buoy_control.mission import load_mission_file
 from buoy_control.plan import make_plan, Physics
 from buoy_log.decode import Decoders
@@ -33,6 +36,13 @@ DEMO_TIMEOUT = 900.0      # wall s: about 4 minutes at the default speed on 2 lo
 REPLAY_TIMEOUT = 600.0    # wall s
 LOOK_PERIOD = 1.0         # wall s between two looks at the live graph's topics
 KEPT_AFTER_TAMPERING = 20.0   # s of bag kept after the transition taken out
+# s: how far the engine's phase changes may be from the graph's, from the mission's start.
+# A graph's transition lands on a 10 Hz depth sample seen through the serial latency and the
+# /clock steps (20 ms at 4x), and its lateness carries into every later phase; the engine
+# starts with no sensor heard yet (the graph's drivers stream before the start). Measured:
+# 1.8 s at most over the demo's 23 transitions at 4x on a loaded machine. A real divergence
+# (a missed inflection, a phase timeout) is tens of seconds.
+ENGINE_TOLERANCE = 4.0
 
 
 @dataclass
@@ -192,3 +202,26 @@ def test_replay_of_a_tampered_bag_names_the_divergence(demo, tmp_path, processes
     start = min(scan.first_time for scan in BagReader(demo.out / 'bag').scans())
     dropped_at = (dropped.header.stamp.sec * 1e9 + dropped.header.stamp.nanosec - start) * 1e-9
     assert offset == pytest.approx(dropped_at, abs=2.0)
+
+
+def phase_changes(events):
+    """Return phase changes (time s from the start, from phase, to phase) as Transitions."""
+    return [comparison.Transition(comparison.MISSION, time, 0, int(from_phase), int(to_phase),
+                                  '', '')
+            for time, from_phase, to_phase in events]
+
+
+def test_the_engine_predicts_the_demo_phases_and_times(demo):
+    recorded = decoded(demo.out / 'bag', '/mission/events')
+    start = recorded[0].header.stamp.sec + recorded[0].header.stamp.nanosec * 1e-9
+    graph = phase_changes(
+        (event.header.stamp.sec + event.header.stamp.nanosec * 1e-9 - start,
+         event.from_phase, event.to_phase) for event in recorded)
+    mission = pathlib.Path(get_package_share_directory('buoy_control')) / 'missions' / \
+        'tank_demo.yaml'
+    run = fly(RunSpec(mission=str(mission), seed=0))
+    engine = phase_changes((time, PHASE_NAMES[from_name], PHASE_NAMES[to_name])
+                           for time, from_name, to_name, _ in run.events)
+    result = comparison.compare(graph, engine, ENGINE_TOLERANCE)
+    assert result.same, result.divergence.describe()
+    assert run.outcome == 'complete' and result.matched[comparison.MISSION] == len(graph) > 20
