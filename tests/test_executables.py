@@ -22,6 +22,8 @@ COMMAND_LINE_TOOLS = {
     ('buoy_bringup', 'replay'),
     ('buoy_bringup', 'scenarios'),
     ('buoy_control', 'mission_cli'),
+    ('buoy_identify', 'identify'),
+    ('buoy_identify', 'validate'),
 }
 
 

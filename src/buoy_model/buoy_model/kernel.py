@@ -339,3 +339,23 @@ def rk4_batch(states, wing_angles, ballast_volumes, dt, n_steps, record_every,
             if k % record_every == 0:
                 history[c, k // record_every] = s
     return history
+
+
+@jit
+def rk4_inputs(state, dt, wing_angles, ballast_volumes, p, table, profile):
+    """
+    Integrate one case driven by sampled inputs (one sample per step, linear in between).
+
+    ``state`` (6,) is advanced in place; returns the history (len(wing_angles), 6), the
+    initial state first. The wing's rate enters the added-mass terms as in the plant.
+    """
+    n = wing_angles.shape[0]
+    history = np.empty((n, 6))
+    work = np.empty((5, 6))
+    history[0] = state
+    for k in range(n - 1):
+        rk4_step(state, dt, wing_angles[k], (wing_angles[k + 1] - wing_angles[k]) / dt,
+                 ballast_volumes[k], (ballast_volumes[k + 1] - ballast_volumes[k]) / dt,
+                 p, table, profile, work)
+        history[k + 1] = state
+    return history

@@ -82,6 +82,8 @@ class Dynamics:
         self.wing = wing if wing is not None else wing_model(self.params)
         self.packed = self.params.pack(hydrodynamics_on=hydrodynamics_on)
         self.table = tabulate(self.wing)
+        self.table[0] *= self.params['hydrodynamics.lift_factor']
+        self.table[1] *= self.params['hydrodynamics.wing_drag_factor']
         self.profile = self.params.density_profile_array()
         self.radius = self.params['vehicle.hull_diameter'] / 2.0
 
@@ -179,6 +181,22 @@ class Dynamics:
                                 np.ascontiguousarray(ballast_volumes, dtype=float),
                                 float(dt), int(n_steps), int(record_every),
                                 self.packed, self.table, self.profile)
+
+    def integrate_inputs(self, state, wing_angles, ballast_volumes, dt):
+        """
+        Fixed-step RK4 driven by input samples (rad, m^3), one per step of ``dt`` s.
+
+        The actuators move linearly between samples, as in :meth:`Plant.step_to`. Returns the
+        history (len(wing_angles), 6), starting with ``state`` (left unchanged).
+        """
+        wing_angles = np.ascontiguousarray(wing_angles, dtype=float)
+        ballast_volumes = np.ascontiguousarray(ballast_volumes, dtype=float)
+        if wing_angles.shape != ballast_volumes.shape or wing_angles.ndim != 1:
+            raise ValueError('wing_angles and ballast_volumes must be 1-D and of one length')
+        if dt <= 0.0:
+            raise ValueError('dt must be > 0')
+        return kernel.rk4_inputs(np.array(state, dtype=float), float(dt), wing_angles,
+                                 ballast_volumes, self.packed, self.table, self.profile)
 
     def simulate(self, state, wing_angle, ballast_volume, t_end, events=(), max_step=0.5,
                  rtol=1e-7, atol=1e-9, t_eval=None):

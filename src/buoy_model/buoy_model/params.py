@@ -63,6 +63,8 @@ SCHEMA = {
         'stall_width': Spec(0.001, 0.5, 'rad'),
         'normal_force_90': Spec(0.1, 3.0, nullable=True),
         'sphere_drag_factor': Spec(0.1, 5.0),
+        'lift_factor': Spec(0.1, 5.0),
+        'wing_drag_factor': Spec(0.1, 5.0),
         'pitch_damping': Spec(0.0, 10.0, 'N m s^2'),
     },
     'environment': {

@@ -28,6 +28,8 @@
       stall_width: 0.1396         # rad (8 deg), width of that blend (soft stall of a thin plate)
       normal_force_90: 0.0        # C_N at 90 deg; 0 = Viterna 1.11 + 0.018 AR
       sphere_drag_factor: 1.3     # appendage allowance on the smooth-sphere C_D(Re)
+      lift_factor: 1.0            # x the wing model's C_L (identified from trials)
+      wing_drag_factor: 1.0       # x the wing model's C_D (identified from trials)
       pitch_damping: 5.6e-3       # N m s^2, quadratic rotational damping
 
     environment:

@@ -1,7 +1,7 @@
 """The real-time plant: actuators, free surface, bottom, density profile and sensors."""
 import math
 
-from buoy_model import load_parameters, Plant
+from buoy_model import Dynamics, load_parameters, Plant
 import numpy as np
 import pytest
 
@@ -146,3 +146,28 @@ def test_sensors_see_the_dive_acceleration():
 def test_step_rejects_bad_dt():
     with pytest.raises(ValueError, match='dt must be a positive'):
         Plant().step(0.0)
+
+
+def test_integrating_sampled_inputs_is_the_plant_flown_through_them():
+    """Dynamics.integrate_inputs gives the trajectory of Plant.step_to over the same samples."""
+    dt, n = 0.05, 400
+    t = np.arange(n) * dt
+    wings = 0.5 * np.sin(0.3 * t)
+    volumes = 2e-4 * np.cos(0.2 * t)
+    plant = Plant(initial_state=[0.0, 3.0, 0.0, 0.0, 0.0, 0.0], wing_angle=wings[0],
+                  ballast_volume=volumes[0])
+    expected = [plant.state_vector]
+    for wing, volume in zip(wings[1:], volumes[1:]):
+        plant.step_to(dt, wing, volume)
+        expected.append(plant.state_vector)
+    history = plant.dynamics.integrate_inputs([0.0, 3.0, 0.0, 0.0, 0.0, 0.0], wings, volumes, dt)
+    assert np.allclose(history, expected, rtol=0, atol=1e-12)
+
+
+def test_lift_and_wing_drag_factors_scale_the_wing_coefficients():
+    base = Dynamics()
+    scaled = Dynamics(load_parameters(overrides={'hydrodynamics.lift_factor': 0.8,
+                                                 'hydrodynamics.wing_drag_factor': 1.5}))
+    assert np.allclose(scaled.table[0], 0.8 * base.table[0])
+    assert np.allclose(scaled.table[1], 1.5 * base.table[1])
+    assert np.array_equal(scaled.table[2], base.table[2])

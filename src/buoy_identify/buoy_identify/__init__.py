@@ -1,0 +1,1 @@
+"""Identification of the dynamics model from a trial's bag (no rclpy)."""

@@ -1,0 +1,96 @@
+"""
+Identification where the truth is known: perturbed plants fly the demo mission in-process.
+
+``validate [--out DIR] [--cases NAME...]`` flies the demo mission (buoy_control's
+``tank_demo.yaml``) on the paper's plant and on each perturbed one (:data:`CASES`), with the
+sensors' noise and rates (:mod:`buoy_identify.trial`), writes each bag, identifies from it and
+prints, per case and unknown, the truth, the estimate with its 95 % interval and whether the
+interval covers the truth. Exit status 0 only when every interval covers its truth.
+"""
+import argparse
+import pathlib
+import sys
+import tempfile
+
+from ament_index_python.packages import get_package_share_directory
+from buoy_control.mission import load_mission_file
+from buoy_control.plan import make_plan, Physics
+from buoy_log.reader import BagReader
+
+from .fit import identify, PlantModel, UNKNOWNS
+from .series import read_record
+from .trial import fly, trial_parameters, write_bag
+
+MASS, DENSITY = 14.7, 1025.0
+CASES = {
+    'paper': {},
+    'drag+30%': {'hydrodynamics.sphere_drag_factor': 1.3 * 1.3},
+    'trim+20mL': {'vehicle.hull_volume': MASS / DENSITY + 20e-6},
+    'added_mass-15%': {'vehicle.sphere_added_mass_coefficient': 0.5 * 0.85},
+    'lift-20%': {'hydrodynamics.lift_factor': 0.8},
+    'trim+20mL,cut': {'vehicle.hull_volume': MASS / DENSITY + 20e-6},
+}
+CUT_FRACTION = 0.4      # of the mission's duration, for the case named ',cut'
+MAX_TIME = 2000.0       # s of simulated time
+
+
+def run_case(name, overrides, mission, plan, directory):
+    """Fly, write, read and identify one case; returns (truth values SI, Identification)."""
+    params = trial_parameters(overrides=overrides)
+    trial = fly(params, mission, plan, MAX_TIME, seed=len(name))
+    until = trial.messages[-1][0] * CUT_FRACTION if name.endswith(',cut') else None
+    bag = pathlib.Path(directory) / name.replace(',', '_').replace('%', 'pc')
+    write_bag(bag, trial, until=until)
+    record = read_record(BagReader(bag))
+    return PlantModel(params).paper, identify(record)
+
+
+def table(rows):
+    """Return the validation table: one line per case and unknown."""
+    lines = [f"{'case':<16} {'parameter':<31} {'truth':>8} {'estimate':>9} "
+             f"{'95 % interval':>16} {'covered':>8}"]
+    for name, truth, result in rows:
+        for j, unknown in enumerate(UNKNOWNS):
+            shown = unknown.shown
+            estimate = result.estimate[j]
+            if estimate is None:
+                lines.append(f'{name:<16} {unknown.name:<31} {truth[j] * shown:>8.3f} '
+                             f"{'-':>9} {'not identified':>16} {'-':>8}")
+                continue
+            half = result.half_width[j]
+            covered = abs(estimate - truth[j]) <= half
+            lines.append(f'{name:<16} {unknown.name:<31} {truth[j] * shown:>8.3f} '
+                         f'{estimate * shown:>9.3f} {"+-" + format(half * shown, ".3f"):>16} '
+                         f"{'yes' if covered else 'NO':>8}")
+        lines.append(f'{name:<16} ({result.seconds:.1f} s, {len(result.segments)} segments, '
+                     f'depth RMS {result.rms["depth"][1] * 100:.1f} cm)')
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    """Fly every case, identify, print the table; exit 1 when an interval misses its truth."""
+    parser = argparse.ArgumentParser(prog='validate', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--out', help='directory for the bags (default: a temporary one)')
+    parser.add_argument('--cases', nargs='+', choices=list(CASES), default=list(CASES))
+    args = parser.parse_args(argv)
+    physics = Physics()
+    mission_file = (pathlib.Path(get_package_share_directory('buoy_control')) / 'missions'
+                    / 'tank_demo.yaml')
+    mission = load_mission_file(str(mission_file), physics)
+    plan = make_plan(mission, physics)
+    with tempfile.TemporaryDirectory() as temporary:
+        directory = pathlib.Path(args.out or temporary)
+        directory.mkdir(parents=True, exist_ok=True)
+        rows = []
+        for name in args.cases:
+            truth, result = run_case(name, CASES[name], mission, plan, directory)
+            rows.append((name, truth, result))
+            print(table([rows[-1]]), flush=True)
+    print('\n' + table(rows))
+    missed = [name for name, truth, result in rows for j, e in enumerate(result.estimate)
+              if e is not None and abs(e - truth[j]) > result.half_width[j]]
+    return 1 if missed else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

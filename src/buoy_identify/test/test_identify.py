@@ -1,0 +1,143 @@
+"""
+Identification where the truth is known: a perturbed plant flies a mission in-process.
+
+The trial (buoy_identify.trial) steps the plant with the mission machine, samples the sensors
+at their drivers' rates with their noise and writes a real bag; identify reads it back.
+"""
+import math
+import pathlib
+
+from ament_index_python.packages import get_package_share_directory
+from buoy_control.mission import load_mission
+from buoy_control.plan import make_plan, Physics
+from buoy_identify import cli
+from buoy_identify.fit import identify, PlantModel, simulate, UNKNOWNS
+from buoy_identify.series import read_record, read_track, SeriesError
+from buoy_identify.trial import fly, trial_parameters, write_bag
+from buoy_log.reader import BagReader
+from buoy_model import Dynamics, kernel, load_parameters
+import numpy as np
+import pytest
+
+TRIM, DRAG = 20e-6, 1.3 * 1.3      # the perturbed plant: 20 mL mis-trimmed, drag + 30 %
+# What is "enough" (package README): the depth hold's offset from a trim error is the error
+# over 60 mL/m, so +-6 mL keeps it within 0.1 m, a third of the 0.3 m dead band; +-10 % of
+# drag is +-5 % of the transit speed the plans and look-aheads use.
+ENOUGH = {'trim (neutral ballast volume)': 6e-6, 'Argo vertical drag factor': 0.13}
+
+
+def short_mission(physics):
+    """Return the demo mission with one yo instead of three (a test-length trial)."""
+    path = pathlib.Path(get_package_share_directory('buoy_control')) / 'missions'
+    text = (path / 'tank_demo.yaml').read_text().replace('yos: 3', 'yos: 1')
+    mission = load_mission(text, 'short_demo.yaml', physics)
+    return mission, make_plan(mission, physics)
+
+
+@pytest.fixture(scope='module')
+def perturbed(tmp_path_factory):
+    """(truth of the unknowns, the trial, its bag) of the perturbed plant flying the mission."""
+    physics = Physics()
+    mission, plan = short_mission(physics)
+    params = trial_parameters(overrides={
+        'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
+        'hydrodynamics.sphere_drag_factor': DRAG})
+    trial = fly(params, mission, plan, 1500.0)
+    bag = tmp_path_factory.mktemp('trial') / 'bag'
+    write_bag(bag, trial)
+    return PlantModel(params).paper, trial, bag
+
+
+def test_the_trial_flies_the_whole_mission(perturbed):
+    _, trial, _ = perturbed
+    assert trial.final_phase.name == 'COMPLETE'
+
+
+def test_every_identified_value_lies_within_its_interval(perturbed):
+    truth, _, bag = perturbed
+    result = identify(read_record(BagReader(bag)))
+    for j, unknown in enumerate(UNKNOWNS):
+        if result.estimate[j] is None:
+            continue
+        assert abs(result.estimate[j] - truth[j]) <= result.half_width[j], unknown.name
+    for name, enough in ENOUGH.items():
+        j = [u.name for u in UNKNOWNS].index(name)
+        assert result.estimate[j] is not None, result.reasons
+        assert result.half_width[j] < enough, name
+    assert result.rms['depth'][1] < 0.3 * result.rms['depth'][0]
+
+
+def test_a_bag_cut_before_the_glides_says_the_wings_were_not_identified(perturbed, tmp_path):
+    truth, trial, _ = perturbed
+    mission_state = [m for m in trial.messages if m[1] == 'mission']
+    glide_start = next(t for t, _, f in mission_state if f['mode'] == 2)    # MODE_GLIDER
+    bag = tmp_path / 'cut'
+    write_bag(bag, trial, until=glide_start)
+    result = identify(read_record(BagReader(bag)))
+    names = [u.name for u in UNKNOWNS]
+    lift = names.index('wing lift factor')
+    assert result.estimate[lift] is None
+    assert 'wing lift factor' in result.reasons
+    trim = names.index('trim (neutral ballast volume)')
+    assert abs(result.estimate[trim] - truth[trim]) <= result.half_width[trim]
+    assert result.half_width[trim] < ENOUGH['trim (neutral ballast volume)']
+
+
+def test_the_parameters_file_gives_the_plant_the_identified_model(perturbed, tmp_path, capsys):
+    _, _, bag = perturbed
+    out = tmp_path / 'identified.yaml'
+    figure = tmp_path / 'identify.png'
+    assert cli.main([str(bag), '--out', str(out), '--plot', str(figure)]) == 0
+    printed = capsys.readouterr().out
+    assert '95 % interval' in printed and 'singular values' in printed
+    assert figure.stat().st_size > 10_000
+    text = out.read_text()
+    assert text.count('# +-') >= 2 and 'hull_volume' in text
+    params = load_parameters(out)
+    result = identify(read_record(BagReader(bag)))
+    model = PlantModel()
+    packed, table = model.packed(result.values)
+    from_file = Dynamics(params)
+    assert np.allclose(from_file.packed, packed, rtol=1e-7, atol=1e-12)
+    assert np.allclose(from_file.table, table, rtol=1e-7, atol=1e-12)
+    segment = result.segments[0]
+    history = simulate(model, segment, result.values, result.starts[0])
+    state = history[0].copy()
+    again = kernel.rk4_inputs(state, 0.05, segment.wing, segment.ballast, from_file.packed,
+                              from_file.table, from_file.profile)
+    assert np.allclose(history, again)
+
+
+def test_a_bag_without_a_depth_topic_is_named(tmp_path, perturbed):
+    _, trial, _ = perturbed
+    trial_without = type(trial)(messages=[m for m in trial.messages if m[1] != 'depth'])
+    bag = tmp_path / 'nodepth'
+    write_bag(bag, trial_without)
+    with pytest.raises(SeriesError, match=r"nodepth: topic 'depth' has 0 readable"):
+        read_record(BagReader(bag))
+
+
+@pytest.mark.parametrize('text, message', [
+    ('t,x\n0,1\n', r'track.csv:1: header must be "time,x"'),
+    ('time,x\n0,1\n# note\n1,oops\n', r'track.csv:4: not numbers'),
+    ('time,x\n0,1\n0,2\n', r'track.csv:3: time 0 s does not increase'),
+    ('time,x\n0,1,2\n', r'track.csv:2: expected 2 columns'),
+])
+def test_a_bad_track_file_is_named_with_its_line(tmp_path, text, message):
+    path = tmp_path / 'track.csv'
+    path.write_text(text)
+    with pytest.raises(SeriesError, match=message):
+        read_track(path)
+
+
+def test_a_track_of_x_is_fitted_too(perturbed, tmp_path):
+    truth, trial, bag = perturbed
+    rows = ['time,x'] + [f"{t:.2f},{f['x']:.4f}"
+                         for t, kind, f in trial.messages if kind == 'plant']
+    path = tmp_path / 'track.csv'
+    path.write_text('\n'.join(rows) + '\n')
+    result = identify(read_record(BagReader(bag), read_track(path)))
+    assert 'x' in result.rms and result.rms['x'][1] < 0.05
+    lift = [u.name for u in UNKNOWNS].index('wing lift factor')
+    assert abs(result.estimate[lift] - truth[lift]) <= result.half_width[lift]
+    assert math.isfinite(result.half_width[lift])
