@@ -20,6 +20,7 @@
   <exec_depend>buoy_drivers</exec_depend>
   <exec_depend>buoy_control</exec_depend>
   <exec_depend>buoy_log</exec_depend>
+  <exec_depend>buoy_model</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -20,6 +20,9 @@
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <!-- a pip key: python-control (the trim learning checked on the linearised plant) -->
+  <test_depend>python-control-pip</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
 

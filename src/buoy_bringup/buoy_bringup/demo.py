@@ -33,6 +33,7 @@ from buoy_control.plan import make_plan, Physics
 from buoy_control.sensors import VELOCITY_WINDOW
 from buoy_log.reader import BagReader
 from buoy_log.summary import format_summary, summarize
+from buoy_model import Dynamics, load_parameters, ParameterError
 from buoy_msgs.msg import MissionEvent, MissionState
 from buoy_msgs.srv import StartMission
 from diagnostic_msgs.msg import DiagnosticArray
@@ -166,18 +167,30 @@ class DemoNode:
             self.spin_once(graph)
 
 
-def graph_at_speed(out, speed) -> pathlib.Path:
-    """Write the sim graph with the plant at ``speed`` into the run's directory."""
+def graph_at_speed(out, speed, plant_params=None, model_params=None) -> pathlib.Path:
+    """
+    Write the sim graph with the plant at ``speed`` into the run's directory.
+
+    ``plant_params``: a plant parameters file (buoy_model's model.yaml form, e.g. what
+    ``./buoy identify --out`` writes) the simulated plant flies, after its defaults.
+    ``model_params``: the same form, the dynamics the mission node plans with and whose
+    neutral trim its depth holds start from (its ``plant_params`` parameter).
+    """
     document = yaml.safe_load(resolve_graph_path('sim').read_text())
-    plant = next(node for node in document['nodes'] if node['name'] == 'plant')
-    plant['parameters'].append({'speed': float(speed)})
+    nodes = {node['name']: node for node in document['nodes']}
+    nodes['plant']['parameters'].append({'speed': float(speed)})
+    if plant_params:
+        nodes['plant']['parameters'].append(str(pathlib.Path(plant_params).resolve()))
+    if model_params:
+        nodes['mission']['parameters'].append(
+            {'plant_params': str(pathlib.Path(model_params).resolve())})
     path = out / 'graph.yaml'
     path.write_text(yaml.safe_dump(document, sort_keys=False))
     return path
 
 
-def model_glide_angles(mission, physics) -> list:
-    """Return the dynamics model's steady glide angle (deg) of every yo, in order."""
+def steady_model_angles(mission, physics) -> list:
+    """Return (dive, climb) steady glide angles (deg) of the dynamics model for every yo."""
     angles = []
     for segment in mission.segments:
         if segment.kind != 'glide':
@@ -185,8 +198,9 @@ def model_glide_angles(mission, physics) -> list:
         values = segment.values
         dive = physics.dynamics.steady_glide(values.wing_angle, values.dive_buoyancy)
         climb = physics.dynamics.steady_glide(-values.wing_angle, -values.climb_buoyancy)
-        mean = 0.5 * (abs(dive.glide_angle) + abs(climb.glide_angle))
-        angles += [round(math.degrees(mean), 2)] * int(values.yos)
+        pair = (round(math.degrees(abs(dive.glide_angle)), 2),
+                round(math.degrees(abs(climb.glide_angle)), 2))
+        angles += [pair] * int(values.yos)
     return angles
 
 
@@ -225,6 +239,10 @@ def parse_args(argv):
                         help='simulation seconds per wall second (default %(default)g)')
     parser.add_argument('--out', help='output directory (default runs/<date>-<time>, which '
                         'runs/latest then links to)')
+    parser.add_argument('--plant-params', metavar='FILE', help='plant parameters file the '
+                        'simulated plant flies (e.g. from ./buoy identify --out)')
+    parser.add_argument('--model-params', metavar='FILE', help='plant parameters file the '
+                        'mission plans with and starts its trim from')
     args = parser.parse_args(argv)
     if not 0.1 <= args.speed <= 100.0:
         parser.error(f'--speed must be 0.1..100, got {args.speed:g}')
@@ -236,7 +254,12 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     mission_file = pathlib.Path(args.mission or pathlib.Path(
         get_package_share_directory('buoy_control')) / 'missions' / DEFAULT_MISSION).resolve()
-    physics = Physics()
+    try:
+        params = {path: load_parameters(path) for path in (args.plant_params, args.model_params)
+                  if path}
+    except ParameterError as error:
+        raise SystemExit(f'demo: {error}')
+    physics = Physics(Dynamics(params[args.model_params]) if args.model_params else None)
     try:
         mission = load_mission_file(str(mission_file), physics)
     except MissionError as error:
@@ -249,7 +272,8 @@ def main(argv=None) -> int:
           flush=True)
     os.environ.update(BUOY_DEVICE_DIR=str(out / 'devices'), BUOY_BAG=str(out / 'bag'))
     graph = subprocess.Popen([sys.executable, '-m', 'buoy_bringup.launcher',
-                              str(graph_at_speed(out, args.speed))], env=os.environ.copy())
+                              str(graph_at_speed(out, args.speed, args.plant_params,
+                                                 args.model_params))], env=os.environ.copy())
     wall_start = time.monotonic()
     rclpy.init()
     demo = DemoNode()
@@ -268,17 +292,16 @@ def main(argv=None) -> int:
         raise SystemExit(f'demo: the sim graph exited with status {graph_status}')
 
     reader = BagReader(out / 'bag')
-    summary = summarize(reader)
-    angles = model_glide_angles(mission, physics)
-    for yo, angle in zip(summary['yos'], angles):
-        yo['model_glide_angle_deg'] = angle
+    summary = summarize(reader, physics.dynamics.integrate_inputs)
+    for yo, (dive, climb) in zip(summary['yos'], steady_model_angles(mission, physics)):
+        yo.update(dive_steady_model_deg=dive, climb_steady_model_deg=climb)
     summary.update(speed=args.speed, wall_time=round(wall_time, 1))
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     run('what was recorded', 'buoy_log', 'bag', 'info', str(out / 'bag'))
     run('figures of the run', 'buoy_log', 'bag', 'plot', str(out / 'bag'),
         '--out', str(out / 'plots'))
     print(f'\n--- the mission, from its bag ({wall_time:.0f} s of wall time)\n')
-    print(format_summary(summary, angles))
+    print(format_summary(summary))
     print(f'\ndemo: done. Everything is in {out}' + (':' if args.out else ' (runs/latest):'))
     for path in sorted(out.rglob('*')):
         if path.is_file() and 'devices' not in path.parts:

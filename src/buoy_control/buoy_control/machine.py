@@ -136,6 +136,7 @@ class MissionMachine:
         self._reset_request = False
         self._phase_start = self._mission_start = self._yo_start = 0.0
         self._hold_reached = None
+        self._trim = 0.0      # m^3, the neutral volume: the plan's, then learnt by the holds
         self._events = []
         self.segment_index = 0
         self.cycle = 0
@@ -535,6 +536,7 @@ class MissionMachine:
         if phase == Phase.SELF_TEST:
             self.mission, self.plan = self._pending_mission
             self._pending_mission = None
+            self._trim = self.plan.trim
             self.segment_index = self.cycle = 0
             self._mission_start = now
             self._abort_request = None
@@ -610,9 +612,10 @@ class MissionMachine:
         self._recovery_from = None
         self._park_target = target
         self._hold_reached = None
-        self._hold = DepthHold(target, band, reach)
+        trim = min(max(self._trim, reach[0]), reach[1])
+        self._hold = DepthHold(target, band, reach, trim=trim)
         self.command = Command(vehicle.argo_wing_angle, self._hold.update(
-            self._depth(), self._velocity(now)))
+            self._depth(), self._velocity(now), now))
 
     # --- commands each step -----------------------------------------------------------
     def _control(self, now):
@@ -622,7 +625,8 @@ class MissionMachine:
                     self._hold.dead_band):
                 self._hold_reached = now
             self.command = Command(self.command.wing_angle,
-                                   self._hold.update(depth, self._velocity(now)))
+                                   self._hold.update(depth, self._velocity(now), now))
+            self._trim = self._hold.trim
         return self.command
 
     # --- status ------------------------------------------------------------------------

@@ -35,6 +35,11 @@ class Physics:
             self._cache[key] = (glide.forward, glide.heave)
         return self._cache[key]
 
+    def neutral_volume(self):
+        """Return the ballast volume (m^3) at which the model is neutral at the surface density."""
+        params = self.dynamics.params
+        return (params.buoyant_mass - params['vehicle.mass']) / params.reference_density
+
     def vertical_speed(self, wing_angle, net_buoyancy):
         """|steady vertical speed|, m/s."""
         return abs(self.velocity(wing_angle, net_buoyancy)[1])
@@ -75,6 +80,7 @@ class Plan:
     timeouts: dict = field(default_factory=dict)       # (segment, Phase) -> s
     ascent_buoyancy: dict = field(default_factory=dict)  # segment -> kg of lift
     problems: list = field(default_factory=list)
+    trim: float = 0.0   # m^3, the ballast volume the model is neutral at (the holds' first trim)
 
     @property
     def duration(self):
@@ -238,6 +244,7 @@ class _Planner:
 
     def run(self):
         limits = self.mission.limits
+        self.plan.trim = self.physics.neutral_volume()
         self.plan.timeouts[(-1, Phase.SELF_TEST)] = limits.self_test_timeout
         self.add(None, Phase.SELF_TEST, 0.0, SELF_TEST_TIME, limits.self_test_timeout,
                  'every sensor fresh, actuators answer')

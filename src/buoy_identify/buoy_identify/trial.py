@@ -58,7 +58,10 @@ def trial_parameters(path=None, overrides=None):
 
 def fly(params, mission, plan, t_end, noise=True, seed=1, on_control=None):
     """
-    Fly ``mission`` on a Plant of ``params`` (see :func:`trial_parameters`) for at most ``t_end`` s; returns a Trial.
+    Fly ``mission`` on a Plant of ``params`` (:func:`trial_parameters`); returns a Trial.
+
+    At most ``t_end`` s of simulated time; the flight ends when the mission completes or
+    aborts.
 
     ``on_control(now, plant, machine)`` is called at every control step (None: nothing).
     """
@@ -69,7 +72,7 @@ def fly(params, mission, plan, t_end, noise=True, seed=1, on_control=None):
     machine = MissionMachine(sensors)
     machine.start(mission, plan)
     trial = Trial(machine=machine)
-    due = {kind: 0.0 for kind in PERIODS}
+    due = dict.fromkeys(PERIODS, 0.0)
     next_control = 0.0
     now = 0.0
 
@@ -111,7 +114,8 @@ def fly(params, mission, plan, t_end, noise=True, seed=1, on_control=None):
             s = plant.state
             trial.messages.append((now, 'plant', {
                 'x': s.x, 'z': s.z, 'theta': s.theta, 'u': s.u, 'w': s.w, 'q': s.q,
-                'wing_angle': s.wing_angle, 'net_buoyancy_mass': s.net_buoyancy_mass}))
+                'wing_angle': s.wing_angle, 'ballast_volume': s.ballast_volume,
+                'net_buoyancy_mass': s.net_buoyancy_mass}))
         if now >= next_control - 1e-9:
             next_control += CONTROL_PERIOD
             sensors.on_hull(now, 100000.0, False)

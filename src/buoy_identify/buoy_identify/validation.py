@@ -16,19 +16,21 @@ from ament_index_python.packages import get_package_share_directory
 from buoy_control.mission import load_mission_file
 from buoy_control.plan import make_plan, Physics
 from buoy_log.reader import BagReader
+from buoy_model import load_parameters
 
 from .fit import identify, PlantModel, UNKNOWNS
 from .series import read_record
 from .trial import fly, trial_parameters, write_bag
 
-MASS, DENSITY = 14.7, 1025.0
+PAPER = load_parameters()
+NEUTRAL_HULL = PAPER['vehicle.mass'] / PAPER.reference_density   # m^3, neutral at zero ballast
 CASES = {
     'paper': {},
     'drag+30%': {'hydrodynamics.sphere_drag_factor': 1.3 * 1.3},
-    'trim+20mL': {'vehicle.hull_volume': MASS / DENSITY + 20e-6},
+    'trim+20mL': {'vehicle.hull_volume': NEUTRAL_HULL + 20e-6},
     'added_mass-15%': {'vehicle.sphere_added_mass_coefficient': 0.5 * 0.85},
     'lift-20%': {'hydrodynamics.lift_factor': 0.8},
-    'trim+20mL,cut': {'vehicle.hull_volume': MASS / DENSITY + 20e-6},
+    'trim+20mL,cut': {'vehicle.hull_volume': NEUTRAL_HULL + 20e-6},
 }
 CUT_FRACTION = 0.4      # of the mission's duration, for the case named ',cut'
 MAX_TIME = 2000.0       # s of simulated time

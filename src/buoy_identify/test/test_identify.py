@@ -15,6 +15,7 @@ from buoy_identify.fit import identify, PlantModel, simulate, UNKNOWNS
 from buoy_identify.series import read_record, read_track, SeriesError
 from buoy_identify.trial import fly, trial_parameters, write_bag
 from buoy_log.reader import BagReader
+from buoy_log.summary import summarize
 from buoy_model import Dynamics, kernel, load_parameters
 import numpy as np
 import pytest
@@ -141,3 +142,23 @@ def test_a_track_of_x_is_fitted_too(perturbed, tmp_path):
     lift = [u.name for u in UNKNOWNS].index('wing lift factor')
     assert abs(result.estimate[lift] - truth[lift]) <= result.half_width[lift]
     assert math.isfinite(result.half_width[lift])
+
+
+def test_glide_angles_agree_with_the_model_flown_the_same_way(perturbed):
+    """
+    The summary's steady-part angles against the plant's model flown through each leg.
+
+    The same model, the same actuator motion, the same start and the same steadiness test:
+    what is left is the model's 0.05 s step against the plant's 0.01 s and the 10 Hz truth,
+    well under the 0.2 deg asked here. The steady glide of the commanded buoyancy is only a
+    reference: the legs are too short to reach it (a pump reversal takes 24 s of a 55 s leg).
+    """
+    _, trial, bag = perturbed
+    params = trial_parameters(overrides={
+        'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
+        'hydrodynamics.sphere_drag_factor': DRAG})
+    summary = summarize(BagReader(bag), Dynamics(params).integrate_inputs)
+    (yo,) = summary['yos']
+    for leg in ('dive', 'climb'):
+        assert yo[f'{leg}_steady_s'] >= 10.0
+        assert abs(yo[f'{leg}_angle_deg'] - yo[f'{leg}_model_deg']) < 0.2

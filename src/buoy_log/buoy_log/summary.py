@@ -15,15 +15,20 @@ Keys of the dictionary :func:`summarize` returns (``summary.json`` of ``./buoy d
 - ``final_phase``: the phase the mission ended in;
 - ``max_depth``: m, positive down (plant truth, else the depth sensor);
 - ``horizontal_distance``: m, X at the end minus X at the start (simulation truth only);
-- ``yos``: one ``{yo, start, duration, glide_angle_deg, dive_angle_deg, climb_angle_deg}``
-  per glide yo (a dive phase and the climb that follows it); angles from the truth over the
-  steady middle of each leg (see :func:`leg_angle`), degrees below the horizontal;
+- ``yos``: one record per glide yo (a dive phase and the climb that follows it): ``yo``,
+  ``start``, ``duration`` (s), and for each leg (``dive_``, ``climb_``) ``..._angle_deg``, the
+  glide angle through the water on the leg's steady part (see :func:`leg_angle`; None: no
+  steady part, or no truth), ``..._steady_s``, how long that part is, and, when a model is
+  given (:func:`summarize`), ``..._model_deg``, the same measured on the model flown through
+  the same actuator motion from the same start;
 - ``aborts``: one ``{time, reason, cause}`` per abort event;
 - ``driver_faults``: ``{status name: {level name: count}}`` of every WARN, ERROR or STALE
   /diagnostics status seen.
 """
 import math
 import re
+
+import numpy as np
 
 from .decode import DecodeError, Decoders
 
@@ -32,7 +37,14 @@ MISSION_EVENT = 'buoy_msgs/msg/MissionEvent'
 PLANT_STATE = 'buoy_msgs/msg/PlantState'
 DEPTH = 'buoy_msgs/msg/Depth'
 DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
-STEADY_PART = (0.2, 0.8)   # the fraction of a glide leg taken as steady flight
+WING_STATE = 'buoy_msgs/msg/WingState'
+BALLAST_STATE = 'buoy_msgs/msg/BallastState'
+WING_AT_TARGET = math.radians(1.0)   # rad: the servo has arrived
+PUMP_AT_TARGET = 1e-6      # m^3: the pump has arrived
+STEADY_ACCELERATION = 2e-3  # m/s^2: at most this vertical acceleration through the water
+ACCELERATION_SPAN = 2.0    # s, the acceleration is the heave's change over this span
+STEADY_MINIMUM = 5.0       # s: a shorter steady part is no steady part
+MODEL_STEP = 0.05          # s, the model's step when flown through a leg
 LEVEL_NAMES = {1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 CONSTANT = re.compile(r'^\s*uint8\s+(PHASE|KIND)_([A-Z_]+)\s*=\s*(\d+)', re.MULTILINE)
 
@@ -48,21 +60,44 @@ def constants(definition: str, prefix: str) -> dict:
             for kind, name, value in CONSTANT.findall(own) if kind == prefix}
 
 
-def leg_angle(points) -> float:
+def steady_samples(times, heave, wing_arrived, pump_arrived):
     """
-    Glide angle (degrees below the horizontal) of one leg's (x, z) points, in m.
+    Return which samples are steady flight: actuators at their targets, little acceleration.
 
-    The angle of the straight line through the middle ``STEADY_PART`` of the leg: the
-    vertical distance over the horizontal one, so inflection transients at both ends do not
-    count. NaN when the leg has fewer than three points or does not move horizontally.
+    ``times`` (s) and ``heave`` (m/s, vertical speed through the water) are the truth's
+    samples, ``wing_arrived``/``pump_arrived`` booleans at the same samples. The vertical
+    acceleration is the heave's change across ACCELERATION_SPAN, centred on the sample.
     """
-    begin, end = (int(len(points) * f) for f in STEADY_PART)
-    steady = points[begin:end]
-    if len(steady) < 3:
-        return math.nan
-    dx = abs(steady[-1][0] - steady[0][0])
-    dz = abs(steady[-1][1] - steady[0][1])
-    return math.degrees(math.atan2(dz, dx)) if dx > 0.0 else math.nan
+    times, heave = np.asarray(times, dtype=float), np.asarray(heave, dtype=float)
+    half = ACCELERATION_SPAN / 2
+    ahead = np.interp(times + half, times, heave)
+    behind = np.interp(times - half, times, heave)
+    span = np.minimum(times + half, times[-1]) - np.maximum(times - half, times[0])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        acceleration = np.where(span > 0, (ahead - behind) / span, np.inf)
+    return (np.asarray(wing_arrived) & np.asarray(pump_arrived)
+            & (np.abs(acceleration) <= STEADY_ACCELERATION))
+
+
+def leg_angle(times, forward, heave, steady):
+    """
+    Return (glide angle through the water in degrees below the horizontal, steady seconds).
+
+    From the mean velocity through the water (``forward`` horizontal, ``heave`` down, m/s)
+    over the ``steady`` samples; the angle is NaN when they last less than STEADY_MINIMUM.
+    Dive and climb angles are both positive (the climb's is measured above the horizontal).
+    """
+    times = np.asarray(times, dtype=float)
+    steady = np.asarray(steady, dtype=bool)
+    if times.size < 2:
+        return math.nan, 0.0
+    step = np.median(np.diff(times))
+    seconds = float(np.count_nonzero(steady) * step)
+    if seconds < STEADY_MINIMUM:
+        return math.nan, seconds
+    along = abs(float(np.mean(np.asarray(forward)[steady])))
+    down = abs(float(np.mean(np.asarray(heave)[steady])))
+    return math.degrees(math.atan2(down, along)), seconds
 
 
 class _Series:
@@ -73,9 +108,12 @@ class _Series:
         self.definitions = definitions
         self.by_type = {
             name: [n for n, info in topics.items() if info.type == name]
-            for name in (MISSION_STATE, MISSION_EVENT, PLANT_STATE, DEPTH, DIAGNOSTICS)
+            for name in (MISSION_STATE, MISSION_EVENT, PLANT_STATE, DEPTH, DIAGNOSTICS,
+                         WING_STATE, BALLAST_STATE)
         }
         wanted = {self._preferred(MISSION_STATE, 'mission/state'): MISSION_STATE,
+                  self._preferred(WING_STATE, 'wing/state'): WING_STATE,
+                  self._preferred(BALLAST_STATE, 'ballast/state'): BALLAST_STATE,
                   self._preferred(MISSION_EVENT, 'mission/events'): MISSION_EVENT,
                   self._preferred(PLANT_STATE, 'plant/state'): PLANT_STATE,
                   self._preferred(DEPTH, 'depth'): DEPTH,
@@ -128,33 +166,85 @@ def _phases(series, names):
     return entries
 
 
-def _yos(series, entries, names):
-    """One record per dive phase and the climb after it, with the truth's glide angles."""
+class _Truth:
+    """The plant's truth as arrays, with whether the actuators had arrived at each sample."""
+
+    def __init__(self, series):
+        rows = [(series.seconds(t), m.x, m.z, m.theta, m.u, m.w, m.q, m.wing_angle,
+                 m.ballast_volume) for t, m in series.get(PLANT_STATE)]
+        data = np.array(rows, dtype=float).reshape(-1, 9)
+        self.times = data[:, 0]
+        self.states = data[:, 1:7]
+        self.wing, self.ballast = data[:, 7], data[:, 8]
+        self.wing_arrived = self._arrived(series, WING_STATE, 'angle', 'target', WING_AT_TARGET)
+        self.pump_arrived = self._arrived(series, BALLAST_STATE, 'volume', 'target_volume',
+                                          PUMP_AT_TARGET)
+
+    def _arrived(self, series, type_name, value, target, tolerance):
+        """At each truth sample, the actuator's last state was at its target (True: none)."""
+        rows = [(series.seconds(t), abs(getattr(m, value) - getattr(m, target)) <= tolerance)
+                for t, m in series.get(type_name)]
+        if not rows:
+            return np.ones(self.times.size, dtype=bool)
+        times = np.array([r[0] for r in rows])
+        arrived = np.array([r[1] for r in rows])
+        index = np.searchsorted(times, self.times, side='right') - 1
+        return np.where(index >= 0, arrived[np.maximum(index, 0)], False)
+
+    def leg(self, begin, end, model=None):
+        """(angle deg, steady s, model angle deg) of the leg flown in [begin, end) s."""
+        chosen = (self.times >= begin) & (self.times < end)
+        if np.count_nonzero(chosen) < 3:
+            return math.nan, 0.0, math.nan
+        times = self.times[chosen]
+        forward, heave = through_water(self.states[chosen])
+        steady = steady_samples(times, heave, self.wing_arrived[chosen],
+                                self.pump_arrived[chosen])
+        angle, seconds = leg_angle(times, forward, heave, steady)
+        if model is None:
+            return angle, seconds, math.nan
+        grid = np.arange(times[0], times[-1] + 1e-9, MODEL_STEP)
+        history = model(self.states[chosen][0], np.interp(grid, times, self.wing[chosen]),
+                        np.interp(grid, times, self.ballast[chosen]), MODEL_STEP)
+        flown = np.array([np.interp(times, grid, history[:, k]) for k in range(6)]).T
+        model_forward, model_heave = through_water(flown)
+        model_steady = steady_samples(times, model_heave, self.wing_arrived[chosen],
+                                      self.pump_arrived[chosen])
+        return angle, seconds, leg_angle(times, model_forward, model_heave, model_steady)[0]
+
+
+def through_water(states):
+    """Return (forward, heave) m/s through the water of states rows [X, Z, theta, u, w, q]."""
+    theta, u, w = states[:, 2], states[:, 3], states[:, 4]
+    return (u * np.cos(theta) - w * np.sin(theta), u * np.sin(theta) + w * np.cos(theta))
+
+
+def _yos(series, entries, names, model):
+    """One record per dive phase and the climb after it, with each leg's steady angle."""
     by_name = {name: value for value, name in names.items()}
     dive, climb = by_name.get('glide dive'), by_name.get('glide climb')
-    truth = [(series.seconds(t), (m.x, m.z)) for t, m in series.get(PLANT_STATE)]
+    truth = _Truth(series)
     end_time = series.seconds(series.end) if series.end is not None else 0.0
     spans = [(phase, start, entries[i + 1][1] if i + 1 < len(entries) else end_time)
              for i, (phase, start) in enumerate(entries)]
-
-    def points(begin, end):
-        return [xz for t, xz in truth if begin <= t < end]
-
     yos = []
     for i, (phase, start, end) in enumerate(spans):
         if phase != dive:
             continue
         climb_span = next((s for s in spans[i + 1:] if s[0] in (climb, dive)), None)
         climb_span = climb_span if climb_span and climb_span[0] == climb else None
-        dive_angle = leg_angle(points(start, end))
-        climb_angle = leg_angle(points(climb_span[1], climb_span[2])) if climb_span else math.nan
-        finite = [a for a in (dive_angle, climb_angle) if not math.isnan(a)]
+        record = {'yo': len(yos) + 1, 'start': round(start, 2)}
+        legs = {'dive': (start, end), 'climb': climb_span[1:] if climb_span else None}
+        for leg, span in legs.items():
+            angle, seconds, flown = (truth.leg(*span, model) if span
+                                     else (math.nan, 0.0, math.nan))
+            record[f'{leg}_angle_deg'] = _number(angle)
+            record[f'{leg}_steady_s'] = round(seconds, 1)
+            if model is not None:
+                record[f'{leg}_model_deg'] = _number(flown)
         finish = climb_span[2] if climb_span else end
-        yos.append({'yo': len(yos) + 1, 'start': round(start, 2),
-                    'duration': round(finish - start, 2),
-                    'glide_angle_deg': _number(sum(finite) / len(finite) if finite else math.nan),
-                    'dive_angle_deg': _number(dive_angle),
-                    'climb_angle_deg': _number(climb_angle)})
+        record['duration'] = round(finish - start, 2)
+        yos.append(record)
     return yos
 
 
@@ -163,8 +253,13 @@ def _number(value, digits=2):
     return None if value is None or math.isnan(value) else round(float(value), digits) + 0.0
 
 
-def summarize(reader) -> dict:
-    """Return the summary of the mission recorded in ``reader``'s bag (see the module doc)."""
+def summarize(reader, model=None) -> dict:
+    """
+    Return the summary of the mission recorded in ``reader``'s bag (see the module doc).
+
+    ``model(state, wing_angles, ballast_volumes, dt)`` -> state history (N, 6), e.g.
+    buoy_model's ``Dynamics.integrate_inputs``: the model each glide leg is flown on too.
+    """
     series = _Series(reader)
     names = constants(series.definitions.get(MISSION_STATE, ''), 'PHASE')
     entries = _phases(series, names)
@@ -207,17 +302,18 @@ def summarize(reader) -> dict:
         'final_phase': phases[-1]['phase'] if phases else '',
         'max_depth': _number(max_depth),
         'horizontal_distance': _number(distance),
-        'yos': _yos(series, entries, names),
+        'yos': _yos(series, entries, names, model),
         'aborts': aborts,
         'driver_faults': faults,
     }
 
 
-def format_summary(summary: dict, model_angles=None) -> str:
+def format_summary(summary: dict) -> str:
     """
     Return the summary as a readable table.
 
-    ``model_angles`` lists the model's angle per yo (deg).
+    Per yo, one line per leg: the steady part's angle, the model flown the same way
+    (``..._model_deg``) and the model's steady glide (``..._steady_model_deg``) when present.
     """
     lines = [f"mission {summary['mission'] or '(none)'}: {summary['duration']:.1f} s, "
              f"ended in {summary['final_phase'] or '(no mission state)'}", '',
@@ -228,13 +324,20 @@ def format_summary(summary: dict, model_angles=None) -> str:
     lines += ['', f"  maximum depth        {_text(summary['max_depth'], 'm')}",
               f"  horizontal distance  {_text(summary['horizontal_distance'], 'm')}"]
     if summary['yos']:
-        lines += ['', f"  {'yo':>3} {'start s':>9} {'duration s':>11} {'glide deg':>10} "
-                      f"{'dive deg':>9} {'climb deg':>10} {'model deg':>10}"]
-        for i, yo in enumerate(summary['yos']):
-            model = model_angles[i] if model_angles and i < len(model_angles) else None
-            lines.append(f"  {yo['yo']:>3} {yo['start']:>9.1f} {yo['duration']:>11.1f} "
-                         f"{_text(yo['glide_angle_deg']):>10} {_text(yo['dive_angle_deg']):>9} "
-                         f"{_text(yo['climb_angle_deg']):>10} {_text(model):>10}")
+        lines += ['', '  glide angles through the water on the steady part of each leg (deg '
+                  'below/above the horizontal):',
+                  f"  {'yo':>3} {'start s':>9} {'duration s':>11}  {'leg':<6}{'measured':>15} "
+                  f"{'model flown':>12} {'steady s':>9} {'steady glide':>13}"]
+        for yo in summary['yos']:
+            for k, leg in enumerate(('dive', 'climb')):
+                head = (f"  {yo['yo']:>3} {yo['start']:>9.1f} {yo['duration']:>11.1f}  " if k == 0
+                        else ' ' * 28)
+                angle = yo.get(f'{leg}_angle_deg')
+                measured = _text(angle) if angle is not None else 'no steady part'
+                model = _text(yo.get(f'{leg}_model_deg'))
+                steady_glide = _text(yo.get(f'{leg}_steady_model_deg'))
+                lines.append(f'{head}{leg:<6}{measured:>15} {model:>12} '
+                             f"{yo.get(f'{leg}_steady_s', 0.0):>9.1f} {steady_glide:>13}")
     aborts = summary['aborts']
     lines += ['', '  aborts: ' + ('none' if not aborts else
                                   '; '.join(f"{a['time']:.1f} s {a['cause']}: {a['reason']}"
