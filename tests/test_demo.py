@@ -95,6 +95,21 @@ def test_the_demo_mission_completes_with_its_phases_in_order(demo):
     assert len(summary['yos']) == 3
 
 
+def test_the_glide_angles_agree_with_the_model_flown_the_same_way(demo):
+    """
+    Each leg's steady-part angle against the dynamics model flown through the same leg.
+
+    The plant is that model, so only the plant node's step, the emulated actuators' sampling
+    and the 10 Hz truth separate them: 0.3 deg (buoy_log README, summary).
+    """
+    summary = json.loads((demo.out / 'summary.json').read_text())
+    for yo in summary['yos']:
+        for leg in ('dive', 'climb'):
+            assert yo[f'{leg}_steady_s'] >= 10.0, yo
+            assert abs(yo[f'{leg}_angle_deg'] - yo[f'{leg}_model_deg']) < 0.3, yo
+            assert yo[f'{leg}_steady_model_deg'] > 0.0
+
+
 def test_the_bag_holds_every_topic_of_the_graph(demo):
     config = yaml.safe_load((pathlib.Path(get_package_share_directory('buoy_bringup'))
                              / 'config' / 'sim.yaml').read_text())

@@ -7,12 +7,15 @@ drivers talking to those devices byte for byte as to the real ones, the mission 
 safety supervisor and the recorder, every node on the plant's /clock. The demo sends the
 mission (an Argo profile, a switch to Glider mode, three yos, a switch back and an Argo ascent
 unless --mission names another), shows its progress until it completes or aborts, then
-summarises the bag (phases, depth, distance, glide angles beside the dynamics model's steady
-glide, aborts, driver faults) and plots it.
+summarises the bag (phases, depth, distance, each glide leg's steady angle beside the
+dynamics model flown through the same leg and its steady glide, aborts, driver faults) and
+plots it.
 
 Everything goes into ``runs/<date>-<time>/`` (``runs/latest`` links to it): ``bag/``,
 ``plots/``, ``summary.json`` (the keys of :mod:`buoy_log.summary`, plus ``speed``,
-``wall_time`` and, per yo, ``model_glide_angle_deg``) and ``graph.yaml``.
+``wall_time`` and, per yo, ``dive_steady_model_deg`` and ``climb_steady_model_deg``, the
+model's steady glide of each leg's commands, beside the model flown through the leg) and
+``graph.yaml``.
 """
 import argparse
 import datetime

@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""
+``./buoy identify`` on a demo-length bag: reading the bag and fitting the model.
+
+A simulated trial (buoy_identify.trial: the demo mission flown in-process on a plant 20 mL
+mis-trimmed with 30 % more drag, the sensors' noise and rates) is written as a bag once; the
+figures are the wall time of reading its signals and of the whole identification, each beside
+one simulation of the record's segments with the plant's RK4 (the unit the fit is made of),
+measured in the same run. Fails if an interval misses its truth for trim or drag.
+"""
+import pathlib
+import sys
+import tempfile
+import time
+
+from ament_index_python.packages import get_package_share_directory
+from buoy_control.mission import load_mission_file
+from buoy_control.plan import make_plan, Physics
+from buoy_identify.fit import identify, PlantModel, simulate, UNKNOWNS
+from buoy_identify.series import read_record
+from buoy_identify.trial import fly, trial_parameters, write_bag
+from buoy_log.reader import BagReader
+from report import LOWER, report
+
+REPEATS = 3        # the identification is timed this many times; the best run counts
+
+
+def main():
+    """Report the identification's time beside one simulation of the record; 1 on a miss."""
+    physics = Physics()
+    mission = load_mission_file(str(pathlib.Path(get_package_share_directory('buoy_control'))
+                                    / 'missions' / 'tank_demo.yaml'), physics)
+    neutral = trial_parameters()
+    params = trial_parameters(overrides={
+        'vehicle.hull_volume': neutral['vehicle.mass'] / neutral.reference_density + 20e-6,
+        'hydrodynamics.sphere_drag_factor': 1.3 * 1.3})
+    trial = fly(params, mission, make_plan(mission, physics), 2000.0)
+    with tempfile.TemporaryDirectory() as directory:
+        bag = pathlib.Path(directory) / 'bag'
+        write_bag(bag, trial)
+        started = time.perf_counter()
+        record = read_record(BagReader(bag))
+        reading = time.perf_counter() - started
+        walls, result = [], None
+        for _ in range(REPEATS):
+            started = time.perf_counter()
+            result = identify(record)
+            walls.append(time.perf_counter() - started)
+    model = PlantModel()
+    started = time.perf_counter()
+    for segment in result.segments:
+        simulate(model, segment, model.paper)
+    one = time.perf_counter() - started
+    span = record.span[1] - record.span[0]
+    report('identify', f'read the signals of a {span:.0f} s demo bag', reading * 1e3, 'ms',
+           'one simulation of its segments', one * 1e3, LOWER, goal='well under a second')
+    report('identify', f'identify from that bag ({len(UNKNOWNS)} unknowns, '
+           f'{len(result.segments)} segments)', min(walls) * 1e3, 'ms',
+           'one simulation of its segments', one * 1e3, LOWER, goal='a few seconds',
+           note=f'best of {REPEATS}; {result.evaluations} simulations of the record')
+    truth = PlantModel(params).paper
+    missed = [u.name for j, u in enumerate(UNKNOWNS[:2])
+              if result.estimate[j] is None
+              or abs(result.estimate[j] - truth[j]) > result.half_width[j]]
+    if missed:
+        print(f'the interval misses the truth: {", ".join(missed)}', file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
