@@ -630,6 +630,11 @@ class MissionMachine:
         return self.command
 
     # --- status ------------------------------------------------------------------------
+    @property
+    def trim(self):
+        """Return the neutral ballast volume (m^3) the next hold starts from: plan's or learnt."""
+        return self._trim
+
     def target_depth(self):
         """Where the current phase is going, m (0 when idle)."""
         segment = self.segment

@@ -103,3 +103,24 @@ def test_the_trim_gain_keeps_the_linearised_hold_well_damped():
     assert damping > 0.5
     slowest = max(p.real for p in poles)
     assert slowest < -1.0 / 60.0        # the trim is learnt within minutes
+
+
+def test_the_holds_start_from_the_trim_of_the_model_the_mission_plans_with(example, tmp_path):
+    from buoy_control.machine import MissionMachine
+    from buoy_control.mission import load_mission_file
+    from buoy_control.phases import Phase
+    from buoy_control.plan import make_plan, Physics
+    neutral = load_parameters()
+    identified = tmp_path / 'identified.yaml'
+    identified.write_text('/**:\n  ros__parameters:\n    vehicle:\n      hull_volume: '
+                          f'{neutral["vehicle.mass"] / neutral.reference_density + MIS_TRIM!r}\n')
+    physics = Physics(Dynamics(load_parameters(identified)))
+    mission = load_mission_file(example('tank_demo.yaml'), physics)
+    plan = make_plan(mission, physics)
+    assert plan.trim == pytest.approx(MIS_TRIM, abs=1e-12)
+    assert make_plan(mission, Physics()).trim == 0.0
+    machine = MissionMachine()
+    assert machine.trim == 0.0
+    machine.start(mission, plan)
+    machine.step(0.0)
+    assert machine.phase == Phase.SELF_TEST and machine.trim == pytest.approx(MIS_TRIM)
