@@ -12,7 +12,7 @@ biases the unknowns nor is left out of their intervals. ``scipy.optimize.least_s
 differences grouped by its sparsity) fits the simulated port depth, pitch and, with a track, X
 to the measured ones. Intervals and the identifiability check: see :class:`Identification`.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import time
 
@@ -36,6 +36,8 @@ START_NAMES = ('sink', 'forward', 'z', 'theta')  # m/s, m/s, m, rad (pitch rate:
 FORWARD = 1
 START_SCALE = (0.05, 0.05, 0.01, 0.01)   # typical sizes of the start values' errors
 START_RANGE = (1.0, 1.0, 0.5, 0.5)      # how far the fit may move them from the guess
+WING_RESOLUTION = 2 * math.pi / 4096   # rad: the servo reports whole ticks (Dynamixel)
+BALLAST_RESOLUTION = 0.1e-6            # m^3: the pump's volume sensor steps by 0.1 mL
 NOMINAL_SIGMA = {'depth': 0.01, 'pitch': 0.01, 'x': 0.05}   # m, rad, m: first-pass weights
 
 
@@ -416,6 +418,27 @@ def _inverse_information(jacobian, scales, floor=1e-9):
     return scaled * np.outer(scales, scales)
 
 
+def _resolution_shift(problem, vector, jacobian, bread):
+    """
+    Return how far the inputs' resolution can move each parameter (SI, a bound, not noise).
+
+    The wing angle is known to half a tick (WING_RESOLUTION), in the worst case the same way
+    on both signs of alpha_w (a scale error, which lift would absorb); the ballast volume to
+    half a BALLAST_RESOLUTION step (an offset, which the trim would absorb). Each is flown once
+    and its residuals' change mapped through the least-squares solution, -(J^T J)^-1 J^T dr;
+    the two moves are added.
+    """
+    base = problem.residuals(vector)
+    total = np.zeros(len(vector))
+    for field_name, change in (('wing', lambda s: s.wing + WING_RESOLUTION / 2 * np.sign(s.wing)),
+                               ('ballast', lambda s: s.ballast + BALLAST_RESOLUTION / 2)):
+        moved = [replace(s, **{field_name: change(s)}) for s in problem.segments]
+        shifted = _Problem(problem.model, moved, problem.free, problem.fixed, problem.sigma,
+                           problem.guesses)
+        total += np.abs(bread @ (jacobian.T @ (shifted.residuals(vector) - base)))
+    return total
+
+
 def _segment_robust_covariance(bread, jacobian, residuals, rows):
     """
     Return the segment-clustered (sandwich) covariance of the parameters.
@@ -502,7 +525,9 @@ def identify(record, params=None, unknowns=UNKNOWNS):
         deviation = np.sqrt(np.clip(np.diag(covariance)[:n_free], 1e-300, None))
         correlation = covariance[:n_free, :n_free] / np.outer(deviation, deviation)
         quantile = stats.t.ppf(0.5 + CONFIDENCE / 2, max(1, len(segments) - 1))
-        spread = quantile * np.sqrt(np.maximum(np.diag(covariance), np.diag(robust))[:n_free])
+        resolution = _resolution_shift(problem, result.x, jacobian, bread)[:n_free]
+        spread = (quantile * np.sqrt(np.maximum(np.diag(covariance), np.diag(robust))[:n_free])
+                  + resolution)
         norms = np.linalg.norm(jacobian[:, :n_free] * scales, axis=0)
         low, high = problem.bounds()
         at_bound = [j for k, j in enumerate(free)

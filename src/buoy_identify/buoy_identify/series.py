@@ -4,7 +4,8 @@ The signals of a mission bag that identification needs, as arrays (no rclpy).
 What the vehicle itself measures: depth of the pressure port (``depth``), pitch and pitch rate
 (``imu/data``), the wing's measured angle (``wing/state``) and the ballast's measured volume
 (``ballast/state``); and, in a tank, a camera track of X from a CSV file. Times are seconds
-from the bag's first message, on the clock the bag was recorded on.
+from the bag's first message, on the clock the bag was recorded on: each message's header stamp
+(when the sensor sampled), its log time where the stamp is zero.
 """
 import csv
 from dataclasses import dataclass
@@ -99,7 +100,8 @@ def read_record(reader, track=None):
         except DecodeError as error:
             reader.problems.append(f'{message.topic}: {error}')
             continue
-        t = (message.log_time - start) * 1e-9
+        stamp = decoded.header.stamp.sec * 1_000_000_000 + decoded.header.stamp.nanosec
+        t = ((stamp if stamp else message.log_time) - start) * 1e-9
         if type_name == DEPTH:
             rows[DEPTH].append((t, decoded.depth))
         elif type_name == IMU:
