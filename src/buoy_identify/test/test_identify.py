@@ -162,3 +162,26 @@ def test_glide_angles_agree_with_the_model_flown_the_same_way(perturbed):
     for leg in ('dive', 'climb'):
         assert yo[f'{leg}_steady_s'] >= 10.0
         assert abs(yo[f'{leg}_angle_deg'] - yo[f'{leg}_model_deg']) < 0.2
+
+
+def test_a_current_does_not_tilt_the_measured_glide_angles(perturbed, tmp_path):
+    """
+    Check that the angles are through the water: a 5 cm/s current along X leaves them.
+
+    Over ground the dive would flatten and the climb steepen by degrees.
+    """
+    physics = Physics()
+    mission, plan = short_mission(physics)
+    _, _, still_bag = perturbed
+    overrides = {'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
+                 'hydrodynamics.sphere_drag_factor': DRAG}
+    flowing = fly(trial_parameters(overrides=dict(overrides, **{'environment.current': 0.05})),
+                  mission, plan, 1500.0)
+    bag = tmp_path / 'current'
+    write_bag(bag, flowing)
+    (still,) = summarize(BagReader(still_bag))['yos']
+    (moving,) = summarize(BagReader(bag))['yos']
+    for leg in ('dive', 'climb'):
+        assert abs(still[f'{leg}_angle_deg'] - moving[f'{leg}_angle_deg']) < 0.2
+    truth = [f for _, kind, f in flowing.messages if kind == 'plant']
+    assert truth[-1]['x'] - truth[0]['x'] > 0.05 * 300     # the current did carry it
