@@ -6,7 +6,9 @@ A simulated trial (buoy_identify.trial: the demo mission flown in-process on a p
 mis-trimmed with 30 % more drag, the sensors' noise and rates) is written as a bag once; the
 figures are the wall time of reading its signals and of the whole identification, each beside
 one simulation of the record's segments with the plant's RK4 (the unit the fit is made of),
-measured in the same run. Fails if an interval misses its truth for trim or drag.
+measured in the same run. Fails if the trim is off its truth by more than 1 mL or the drag by
+more than 2 % (a sixth of what the controllers need; the intervals' coverage is the tests' and
+``validate``'s to check, a 95 % interval misses one time in twenty).
 """
 import pathlib
 import sys
@@ -23,6 +25,7 @@ from buoy_log.reader import BagReader
 from report import LOWER, report
 
 REPEATS = 3        # the identification is timed this many times; the best run counts
+CHECK = (1e-6, 0.02 * 1.69)   # trim within 1 mL, drag within 2 %: a sixth of "enough"
 
 
 def main():
@@ -59,11 +62,10 @@ def main():
            'one simulation of its segments', one * 1e3, LOWER, goal='a few seconds',
            note=f'best of {REPEATS}; {result.evaluations} simulations of the record')
     truth = PlantModel(params).paper
-    missed = [u.name for j, u in enumerate(UNKNOWNS[:2])
-              if result.estimate[j] is None
-              or abs(result.estimate[j] - truth[j]) > result.half_width[j]]
-    if missed:
-        print(f'the interval misses the truth: {", ".join(missed)}', file=sys.stderr)
+    wrong = [u.name for j, u in enumerate(UNKNOWNS[:2])
+             if result.estimate[j] is None or abs(result.estimate[j] - truth[j]) > CHECK[j]]
+    if wrong:
+        print(f'the estimate is off the truth: {", ".join(wrong)}', file=sys.stderr)
         return 1
     return 0
 
