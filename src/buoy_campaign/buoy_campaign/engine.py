@@ -27,7 +27,8 @@ from buoy_control.safety import (EMERGENCY_MARGIN, Heartbeat, MISSION_ABORT, OVE
 from buoy_control.sensors import Sensors
 from buoy_drivers.command_guard import clip, DeadMan, DEADMAN_CHECK_PERIOD, RESEND, TRIP
 from buoy_drivers.protocols import dynamixel
-from buoy_log.summary import leg_angle
+from buoy_log.summary import (leg_angle, PUMP_AT_TARGET, steady_samples, through_water,
+                              WING_AT_TARGET)
 from buoy_model import kernel, load_parameters, ParameterError, Plant
 from buoy_msgs.msg import BallastState
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
@@ -744,6 +745,22 @@ class Run:
                          list(self.triggers))
 
 
+def steady_angle(rows):
+    """
+    Glide angle of one leg, degrees, as the demo's summary measures it (buoy_log.summary).
+
+    Through the water, over the leg's steady part (actuators arrived, little vertical
+    acceleration); NaN without one. ``rows``: (time, state, wing arrived, pump arrived).
+    """
+    if len(rows) < 3:
+        return math.nan
+    times = np.array([row[0] for row in rows])
+    forward, heave = through_water(np.array([row[1] for row in rows]))
+    steady = steady_samples(times, heave, np.array([row[2] for row in rows]),
+                            np.array([row[3] for row in rows]))
+    return leg_angle(times, forward, heave, steady)[0]
+
+
 class Recorder:
     """Samples the truth at the control rate; the measures and the trajectory come from it."""
 
@@ -752,7 +769,7 @@ class Recorder:
         self.phase = Phase.IDLE
         self.columns = {name: [] for name in ('time', 'x', 'depth', 'pitch', 'wing', 'ballast',
                                               'phase', 'power')}
-        self.legs = []                # [(phase, [(x, depth)])] of the glide legs
+        self.legs = []                # [(phase, [(time, state, wing arrived, pump arrived)])]
         self.park = []                # |depth - target| in PARK after reaching the dead band
         self._settled = False
 
@@ -778,7 +795,10 @@ class Recorder:
         c['phase'].append(int(self.phase))
         c['power'].append(run.power.last_power)
         if self.phase in (Phase.GLIDE_DIVE, Phase.GLIDE_CLIMB) and self.legs:
-            self.legs[-1][1].append((state[0], depth))
+            servo, pump = run.devices.servo, run.devices.pump
+            self.legs[-1][1].append((now, tuple(state),
+                                     abs(servo.angle - servo.goal) <= WING_AT_TARGET,
+                                     abs(pump.volume - pump.target) <= PUMP_AT_TARGET))
         if self.phase == Phase.PARK and run.mission_node is not None:
             machine = run.mission_node.machine
             error = depth - machine.target_depth()
@@ -791,9 +811,8 @@ class Recorder:
         """Return what the run measured: floats, NaN where a measure does not apply."""
         run, c = self.run, self.columns
         nan = math.nan
-        dive = [leg_angle(points) for phase, points in self.legs if phase == Phase.GLIDE_DIVE]
-        climb = [leg_angle(points) for phase, points in self.legs
-                 if phase == Phase.GLIDE_CLIMB]
+        dive = [steady_angle(rows) for phase, rows in self.legs if phase == Phase.GLIDE_DIVE]
+        climb = [steady_angle(rows) for phase, rows in self.legs if phase == Phase.GLIDE_CLIMB]
         angles = [a for a in dive + climb if math.isfinite(a)]
         park = np.abs(np.array(self.park)) if self.park else None
         yos = sum(1 for _, source, target, _ in run.events

@@ -9,7 +9,7 @@ taken relative to the nominal parameters (model.yaml, then ``params_file``):
 name        unit      overrides
 =========== ========= ==================================================================
 drag        fraction  ``hydrodynamics.sphere_drag_factor`` and ``zero_lift_drag`` x (1 + v)
-lift        fraction  ``hydrodynamics.lift_factor`` x (1 + v): the wing's C_L and C_M
+lift        fraction  ``hydrodynamics.lift_factor`` x (1 + v): the wing's C_L
 mass        kg        ``vehicle.mass`` + v with the displaced volume kept: v kg heavier
 trim        m^3       ``vehicle.hull_volume`` - v: v m^3 of mis-trim, + heavy
 volume      fraction  ``vehicle.hull_volume`` x (1 + v): + light
