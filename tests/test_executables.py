@@ -21,6 +21,7 @@ COMMAND_LINE_TOOLS = {
     ('buoy_bringup', 'up'),
     ('buoy_bringup', 'replay'),
     ('buoy_bringup', 'scenarios'),
+    ('buoy_bringup', 'chaos'),
     ('buoy_control', 'mission_cli'),
     ('buoy_identify', 'identify'),
     ('buoy_identify', 'validate'),

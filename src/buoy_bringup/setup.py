@@ -21,6 +21,7 @@ setup(
         ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
         ('share/' + PACKAGE + '/config', glob('config/*')),
         ('share/' + PACKAGE + '/scenarios', glob('scenarios/*.yaml')),
+        ('share/' + PACKAGE + '/scenarios/missions', glob('scenarios/missions/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -33,6 +34,7 @@ setup(
             'replay = buoy_bringup.replay:main',
             'up = buoy_bringup.launcher:main',
             'scenarios = buoy_bringup.scenario_runner:main',
+            'chaos = buoy_bringup.chaos_runner:main',
         ],
     },
 )

@@ -170,7 +170,7 @@ class DemoNode:
             self.spin_once(graph)
 
 
-def graph_at_speed(out, speed, plant_params=None, model_params=None) -> pathlib.Path:
+def graph_at_speed(out, speed, plant_params=None, model_params=None, respawn=()) -> pathlib.Path:
     """
     Write the sim graph with the plant at ``speed`` into the run's directory.
 
@@ -178,6 +178,7 @@ def graph_at_speed(out, speed, plant_params=None, model_params=None) -> pathlib.
     ``./buoy identify --out`` writes) the simulated plant flies, after its defaults.
     ``model_params``: the same form, the dynamics the mission node plans with and whose
     neutral trim its depth holds start from (its ``plant_params`` parameter).
+    ``respawn``: ((node name, respawns), ...) overriding the graph file's ``respawn``.
     """
     document = yaml.safe_load(resolve_graph_path('sim').read_text())
     nodes = {node['name']: node for node in document['nodes']}
@@ -187,6 +188,8 @@ def graph_at_speed(out, speed, plant_params=None, model_params=None) -> pathlib.
     if model_params:
         nodes['mission']['parameters'].append(
             {'plant_params': str(pathlib.Path(model_params).resolve())})
+    for name, respawns in respawn:
+        nodes[name]['respawn'] = bool(respawns)
     path = out / 'graph.yaml'
     path.write_text(yaml.safe_dump(document, sort_keys=False))
     return path

@@ -15,15 +15,28 @@ fault, when it strikes and what must follow::
 and ``depth`` (m, the buoy at or below it), at least one, all of which must hold, and
 ``timeout`` (s, default 600) for them to come. ``fault`` is an ``inject_fault`` request of
 the plant (``device``, ``fault``, ``duration`` s, 0 = until cleared, ``value``, 0 = the
-fault's default) or ``kill``: the node of the graph whose process gets SIGKILL. ``expect``
-gives the abort ``cause`` (a safety supervisor cause), ``latch_within`` (s from the strike
-to the latch, default 30), ``surface_within`` (s from the latch until the buoy is shallower
-than ``surface_depth`` m, defaults 300 and 0.4). The bag must also be intact: readable, with
-the abort event and that cause in the scenario's time range.
+fault's default) or ``kill``: the node of the graph whose process gets SIGKILL.
+
+``expect`` names one outcome:
+
+- ``cause``: an abort latched with this safety supervisor cause within ``latch_within`` s
+  of the strike (default 30), the buoy shallower than ``surface_depth`` m (default 0.4)
+  within ``surface_within`` s of the latch (default 300); the bag holds the abort event
+  with that cause in the scenario's time range;
+- ``complete: true``: the mission completed within ``complete_within`` s of the strike
+  (default 600), nothing latched, and the bag holds the mission's completion and no abort;
+- ``deadman: true`` alone: the actuator drivers' dead-man tripped (seen on /diagnostics and
+  in the bag) and the buoy surfaced within ``surface_within`` s of the strike, with no
+  supervisor to latch. With ``cause`` or ``complete``, ``deadman: true`` adds the trip to
+  that outcome's conditions.
+
+``graph_overrides: {respawn: {NODE: false}}`` flies the scenario on a sim graph of its own
+whose nodes named there respawn (or not) as given, instead of the graph file's setting.
 
 :func:`load_scenario` reports every problem at once, each naming the file, the line and the
 key (a :class:`ScenarioError`), as mission files do; :func:`judge` turns an
-:class:`Observation` into a verdict; :func:`bag_aborts` reads the aborts of a bag.
+:class:`Observation` into a verdict; :func:`read_outcomes` reads what a bag shows of the
+outcomes (aborts, completions, dead-man trips).
 """
 from dataclasses import dataclass, field
 import math
@@ -51,10 +64,12 @@ PHASES = {phase.name.lower(): phase for phase in Phase
           if phase not in (Phase.IDLE, Phase.COMPLETE, Phase.ABORT)}
 SAFETY_EVENTS = '/safety/events'
 KEYS = {
-    '': ('name', 'description', 'mission', 'strike', 'fault', 'expect'),
+    '': ('name', 'description', 'mission', 'strike', 'fault', 'expect', 'graph_overrides'),
     'strike': ('after', 'phase', 'depth', 'timeout'),
     'fault': ('device', 'fault', 'duration', 'value', 'kill'),
-    'expect': ('cause', 'latch_within', 'surface_within', 'surface_depth'),
+    'expect': ('cause', 'complete', 'deadman', 'latch_within', 'surface_within',
+               'surface_depth', 'complete_within'),
+    'graph_overrides': ('respawn',),
 }
 REQUIRED = ('mission', 'strike', 'fault', 'expect')
 NUMBERS = {  # key: (low, high, default, unit)
@@ -66,7 +81,11 @@ NUMBERS = {  # key: (low, high, default, unit)
     'expect.latch_within': (0.1, 1e5, 30.0, 's'),
     'expect.surface_within': (1.0, 1e6, 300.0, 's'),
     'expect.surface_depth': (0.0, 10.0, 0.4, 'm'),
+    'expect.complete_within': (1.0, 1e6, 600.0, 's'),
 }
+ACTUATOR_DRIVERS = ('wing_driver', 'ballast_driver')   # the drivers with a dead-man
+MISSION_EVENTS = '/mission/events'
+DIAGNOSTICS = '/diagnostics'
 
 
 class ScenarioError(ValueError):
@@ -122,12 +141,25 @@ class Fault:
 
 @dataclass(frozen=True)
 class Expect:
-    """The outcome: the abort's cause, and the times (s of simulation time) it may take."""
+    """
+    The outcome and the times (s of simulation time) it may take.
+
+    ``cause``: the abort's cause ('' if none is expected); ``complete``: the mission
+    completes; ``deadman``: the drivers' dead-man trips (alone: the buoy surfaces anyway).
+    """
 
     cause: str
     latch_within: float = 30.0
     surface_within: float = 300.0
     surface_depth: float = 0.4
+    complete: bool = False
+    deadman: bool = False
+    complete_within: float = 600.0
+
+    def describe(self):
+        """Say the outcome in words (the table's 'expected' column)."""
+        outcome = self.cause or ('complete' if self.complete else 'surfaced')
+        return outcome + (' +deadman' if self.deadman else '')
 
 
 @dataclass(frozen=True)
@@ -142,6 +174,12 @@ class Scenario:
     fault: Fault
     expect: Expect
     source: str = '<scenario>'
+    respawn: tuple = ()     # ((node, respawns), ...) of graph_overrides, sorted; () = none
+
+    @property
+    def own_graph(self):
+        """Whether the scenario needs a graph of its own (it overrides the graph file)."""
+        return bool(self.respawn)
 
 
 class _Reader:
@@ -182,6 +220,17 @@ class _Reader:
         if choices is not None and value not in choices:
             self.problem(node, dotted, f"'{value}' is not one of: {', '.join(choices)}")
             return None
+        return value
+
+    def flag(self, items, key, dotted):
+        """Return a boolean key's value (False if absent or not a boolean)."""
+        if key not in items:
+            return False
+        node = items[key][1]
+        value = self.loader.construct_object(node, deep=True)
+        if not isinstance(value, bool):
+            self.problem(node, dotted, f'must be true or false, got {value!r}')
+            return False
         return value
 
     def number(self, items, key, dotted):
@@ -283,9 +332,11 @@ def load_scenario(text, source='<scenario>', mission_dirs=(), killable=None, phy
     strike = _strike(reader, sections['strike'], items)
     fault = _fault(reader, sections['fault'], items, killable)
     expect = _expect(reader, sections['expect'], items)
+    respawn = _graph_overrides(reader, items, killable)
     if reader.problems:
         raise ScenarioError(source, reader.problems)
-    return Scenario(name, description, mission_yaml, mission_name, strike, fault, expect, source)
+    return Scenario(name, description, mission_yaml, mission_name, strike, fault, expect, source,
+                    respawn)
 
 
 def _strike(reader, items, parent):
@@ -328,12 +379,50 @@ def _fault(reader, items, parent, killable):
 def _expect(reader, items, parent):
     if items is None:
         return None
-    if 'cause' not in items:
-        reader.problem(parent['expect'][1], 'expect.cause', 'missing (required)')
+    flags = {key: reader.flag(items, key, f'expect.{key}') for key in ('complete', 'deadman')}
+    if 'cause' not in items and not flags['complete'] and not flags['deadman']:
+        reader.problem(parent['expect'][1], 'expect.cause',
+                       'missing (required, or give complete: true or deadman: true)')
+    if 'cause' in items and flags['complete']:
+        reader.problem(items['complete'][0], 'expect.complete',
+                       'a mission that completes latches no cause: give one of cause, complete')
     cause = reader.text(items, 'cause', 'expect.cause', list(CAUSES))
     return Expect(cause or '', reader.number(items, 'latch_within', 'expect.latch_within'),
                   reader.number(items, 'surface_within', 'expect.surface_within'),
-                  reader.number(items, 'surface_depth', 'expect.surface_depth'))
+                  reader.number(items, 'surface_depth', 'expect.surface_depth'),
+                  flags['complete'], flags['deadman'],
+                  reader.number(items, 'complete_within', 'expect.complete_within'))
+
+
+def _graph_overrides(reader, items, killable):
+    """Return graph_overrides' respawn pairs, sorted: ((node, respawns), ...)."""
+    if 'graph_overrides' not in items:
+        return ()
+    overrides = reader.mapping(items['graph_overrides'][1], 'graph_overrides')
+    if overrides is None:
+        return ()
+    if 'respawn' not in overrides:
+        reader.problem(items['graph_overrides'][1], 'graph_overrides.respawn',
+                       'missing (required: {NODE: true or false, ...})')
+        return ()
+    node = overrides['respawn'][1]
+    if not isinstance(node, yaml.MappingNode) or not node.value:
+        reader.problem(node, 'graph_overrides.respawn',
+                       'must be a non-empty mapping of node names to true or false')
+        return ()
+    respawn = {}
+    for key_node, value_node in node.value:
+        dotted = f'graph_overrides.respawn.{key_node.value}'
+        if killable is not None and key_node.value not in killable:
+            reader.problem(key_node, dotted, f"no node '{key_node.value}' that may respawn "
+                           f"(there are: {', '.join(sorted(killable))})")
+            continue
+        value = reader.loader.construct_object(value_node, deep=True)
+        if not isinstance(value, bool):
+            reader.problem(value_node, dotted, f'must be true or false, got {value!r}')
+            continue
+        respawn[key_node.value] = value
+    return tuple(sorted(respawn.items()))
 
 
 def load_scenario_file(path, **kwargs):
@@ -383,10 +472,14 @@ class Observation:
 
     ``early_cause``: an abort that latched before the fault struck; ``struck``: the strike
     conditions came and the fault was injected; ``latch_after``: strike to latch;
-    ``surface_after``: latch to the buoy shallower than the expected surface depth;
-    ``bag_causes``: causes of the abort events of the bag in the scenario's time range
-    (None: not read yet); ``bag_error``: why the bag could not be read; ``wall_time``: wall
-    s the scenario took, its clean-up included.
+    ``surface_after``: latch (strike, for the ``deadman`` outcome alone) to the buoy
+    shallower than the expected surface depth; ``completed_after``: strike to the mission's
+    COMPLETE; ``deadman_after``: strike to the first dead-man trip an actuator driver
+    reported on /diagnostics; ``bag_causes``: causes of the abort events of the bag in the
+    scenario's time range (None: not read yet); ``bag_completed``: the bag holds a mission
+    complete event there; ``bag_deadman``: the drivers whose dead-man trips the bag shows
+    there; ``bag_error``: why the bag could not be read; ``wall_time``: wall s the scenario
+    took, its clean-up included.
     """
 
     early_cause: str = None
@@ -394,7 +487,11 @@ class Observation:
     cause: str = None
     latch_after: float = None
     surface_after: float = None
+    completed_after: float = None
+    deadman_after: float = None
     bag_causes: list = None
+    bag_completed: bool = False
+    bag_deadman: list = field(default_factory=list)
     bag_error: str = ''
     wall_time: float = None
     notes: list = field(default_factory=list)
@@ -410,75 +507,167 @@ class Verdict:
 
 def judge(scenario, seen):
     """Return the Verdict of ``scenario`` from an Observation ``seen``."""
-    expect, failures = scenario.expect, []
+    expect = scenario.expect
     if seen.early_cause is not None:
-        failures.append(f'aborted ({seen.early_cause}) before the fault struck')
+        failures = [f'aborted ({seen.early_cause}) before the fault struck']
     elif not seen.struck:
-        failures.append(f'the strike conditions ({scenario.strike.describe()}) never came '
-                        f'within {scenario.strike.timeout:g} s')
-    elif seen.cause is None:
-        failures.append(f'no abort latched within {expect.latch_within:g} s of the fault')
+        failures = [f'the strike conditions ({scenario.strike.describe()}) never came '
+                    f'within {scenario.strike.timeout:g} s']
+    elif expect.cause:
+        failures = _judge_latch(expect, seen)
+    elif expect.complete:
+        failures = _judge_complete(expect, seen)
     else:
-        if seen.cause != expect.cause:
-            failures.append(f'latched {seen.cause}, expected {expect.cause}')
-        if seen.latch_after is None or seen.latch_after > expect.latch_within:
-            failures.append(f'latched after {seen.latch_after:.1f} s > {expect.latch_within:g} s')
-        if seen.surface_after is None:
-            failures.append(f'not at the surface (< {expect.surface_depth:g} m) within '
-                            f'{expect.surface_within:g} s of the latch')
-        elif seen.surface_after > expect.surface_within:
-            failures.append(f'surfaced after {seen.surface_after:.1f} s > '
-                            f'{expect.surface_within:g} s')
-    if seen.bag_error:
-        failures.append(f'bag: {seen.bag_error}')
-    elif seen.bag_causes is None:
-        failures.append('bag: not read')
-    elif expect.cause not in seen.bag_causes:
-        failures.append(f'bag: no abort with cause {expect.cause} in its time range '
-                        f'(aborts: {", ".join(seen.bag_causes) or "none"})')
+        failures = _surfaced(expect, seen, 'the fault')
+    if expect.deadman and seen.struck and seen.deadman_after is None:
+        failures.append(f'no dead-man trip of {" or ".join(ACTUATOR_DRIVERS)} after the fault')
+    failures += _judge_bag(expect, seen)
     return Verdict(not failures, tuple(failures))
 
 
-def bag_aborts(path):
-    """
-    Return the aborts the safety supervisor recorded in a bag: [(time s, cause)], in order.
+def _surfaced(expect, seen, since):
+    if seen.surface_after is None:
+        return [f'not at the surface (< {expect.surface_depth:g} m) within '
+                f'{expect.surface_within:g} s of {since}']
+    if seen.surface_after > expect.surface_within:
+        return [f'surfaced after {seen.surface_after:.1f} s > {expect.surface_within:g} s']
+    return []
 
-    Times are the bag's log times (simulation time in simulation). BagError if the bag
-    cannot be read or has problems (a damaged file, a message that does not decode).
+
+def _judge_latch(expect, seen):
+    if seen.cause is None:
+        return [f'no abort latched within {expect.latch_within:g} s of the fault']
+    failures = []
+    if seen.cause != expect.cause:
+        failures.append(f'latched {seen.cause}, expected {expect.cause}')
+    if seen.latch_after is None or seen.latch_after > expect.latch_within:
+        failures.append(f'latched after {seen.latch_after:.1f} s > {expect.latch_within:g} s')
+    return failures + _surfaced(expect, seen, 'the latch')
+
+
+def _judge_complete(expect, seen):
+    if seen.cause is not None:
+        return [f'latched {seen.cause}, expected the mission to complete']
+    if seen.completed_after is None:
+        return [f'the mission did not complete within {expect.complete_within:g} s of the fault']
+    if seen.completed_after > expect.complete_within:
+        return [f'completed after {seen.completed_after:.1f} s > {expect.complete_within:g} s']
+    return []
+
+
+def _judge_bag(expect, seen):
+    if seen.bag_error:
+        return [f'bag: {seen.bag_error}']
+    if seen.bag_causes is None:
+        return ['bag: not read']
+    failures = []
+    if expect.cause and expect.cause not in seen.bag_causes:
+        failures.append(f'bag: no abort with cause {expect.cause} in its time range '
+                        f'(aborts: {", ".join(seen.bag_causes) or "none"})')
+    if expect.complete and (seen.bag_causes or not seen.bag_completed):
+        failures.append('bag: ' + (f'aborts ({", ".join(seen.bag_causes)})' if seen.bag_causes
+                                   else 'no mission complete event') + ' in its time range')
+    if expect.deadman and not seen.bag_deadman:
+        failures.append('bag: no dead-man trip in its time range')
+    return failures
+
+
+def bag_matches(expect, seen):
+    """Whether the bag shows the expected outcome (the table's 'bag' column)."""
+    return seen.bag_causes is not None and not _judge_bag(expect, seen)
+
+
+@dataclass(frozen=True)
+class BagOutcomes:
+    """
+    What a bag shows of faults and their outcomes; times in s of the bag's log time.
+
+    ``aborts``: [(t, cause)] of the supervisor's abort events; ``completions``: [t] of the
+    mission's complete events; ``mission_events``: how many mission events there are;
+    ``deadman_trips``: [(t, driver)] whenever an actuator driver's ``deadman_trips`` count
+    (its /diagnostics) went up.
+    """
+
+    aborts: list
+    completions: list
+    mission_events: int
+    deadman_trips: list
+
+
+def read_outcomes(path):
+    """
+    Read a bag's BagOutcomes. Times are the bag's log times (simulation time in simulation).
+
+    BagError if the bag cannot be read or has problems (a damaged file, a message that does
+    not decode), or lacks the safety or mission events topic.
     """
     reader = BagReader(path)
     topics, _, definitions = reader.topics()
-    if SAFETY_EVENTS not in topics:
-        raise BagError(f'{path}: no {SAFETY_EVENTS} topic')
+    for topic in (SAFETY_EVENTS, MISSION_EVENTS):
+        if topic not in topics:
+            raise BagError(f'{path}: no {topic} topic')
     kinds = {name: value for value, name in constants(
         definitions.get(topics[SAFETY_EVENTS].type, ''), 'KIND').items()}
-    decoders, aborts = Decoders(definitions), []
+    decoders, aborts, completions, events, trips, last_trips = (
+        Decoders(definitions), [], [], 0, [], {})
+    wanted = {SAFETY_EVENTS, MISSION_EVENTS} | ({DIAGNOSTICS} & set(topics))
     try:
-        for message in reader.messages(topics={SAFETY_EVENTS}):
-            event = decoders.decode(message.type, message.data)
-            if event.kind == kinds.get('abort'):
-                aborts.append((message.log_time * 1e-9, event.cause))
+        for message in reader.messages(topics=wanted):
+            decoded = decoders.decode(message.type, message.data)
+            t = message.log_time * 1e-9
+            if message.topic == SAFETY_EVENTS and decoded.kind == kinds.get('abort'):
+                aborts.append((t, decoded.cause))
+            elif message.topic == MISSION_EVENTS:
+                events += 1
+                if decoded.kind == kinds.get('mission complete'):
+                    completions.append(t)
+            elif message.topic == DIAGNOSTICS:
+                trips += _new_trips(decoded, t, last_trips)
     except DecodeError as error:
         raise BagError(f'{path}: {error}') from error
     if reader.problems:
         raise BagError(f'{path}: ' + '; '.join(reader.problems))
-    return aborts
+    return BagOutcomes(aborts, completions, events, trips)
+
+
+def _new_trips(array, t, last_trips):
+    """[(t, driver)] for each actuator driver whose deadman_trips count went up."""
+    found = []
+    for status in array.status:
+        driver = status.name.split(':')[0]
+        if driver not in ACTUATOR_DRIVERS:
+            continue
+        count = next((v.value for v in status.values if v.key == 'deadman_trips'), None)
+        if count is None or not count.isdigit():
+            continue
+        if int(count) > last_trips.get(driver, 0):
+            found.append((t, driver))
+        last_trips[driver] = int(count)
+    return found
+
+
+def _seen(seen):
+    """Return the table's 'seen' column: the cause latched, complete or surfaced; a trip."""
+    outcome = seen.early_cause or seen.cause or (
+        'complete' if seen.completed_after is not None else
+        'surfaced' if seen.surface_after is not None else '-')
+    return outcome + (' +deadman' if seen.deadman_after is not None else '')
 
 
 def format_table(rows):
     """
     Return the pass/fail table of rows of (Scenario, Observation, Verdict), one line each.
 
-    Columns: name, cause expected / seen, time to latch, time to surface (s of simulation
-    time), whether the bag holds the abort, wall s, PASS or FAIL; the failures below it.
+    Columns: name, outcome expected / seen (a cause, complete or surfaced; +deadman for a
+    dead-man trip), time to latch, time to surface (s of simulation time), whether the bag
+    shows the expected outcome, wall s, PASS or FAIL; the failures below it.
     """
     def seconds(value):
         return '-' if value is None else f'{value:.1f}'
 
     header = ('scenario', 'expected', 'seen', 'latch s', 'surface s', 'bag', 'wall s', 'result')
-    lines = [[s.name, s.expect.cause, o.early_cause or o.cause or '-', seconds(o.latch_after),
-              seconds(o.surface_after),
-              'ok' if o.bag_causes is not None and s.expect.cause in o.bag_causes else 'NO',
+    lines = [[s.name, s.expect.describe(), _seen(o), seconds(o.latch_after),
+              seconds(o.surface_after), 'ok' if bag_matches(s.expect, o) else 'NO',
               '-' if o.wall_time is None else f'{o.wall_time:.0f}',
               'PASS' if v.passed else 'FAIL'] for s, o, v in rows]
     widths = [max(len(str(c)) for c in column) for column in zip(header, *lines)]

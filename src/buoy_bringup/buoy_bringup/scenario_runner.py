@@ -1,23 +1,30 @@
 """
-``./buoy scenarios [NAME...]``: fault scenarios flown in sequence on one sim graph.
+``./buoy scenarios [NAME...]``: fault scenarios flown in sequence on the sim graph.
 
 The runner starts the ``sim`` graph (plant at ``--speed``, the five drivers, safety,
 mission, recorder) once, waits until every driver and both control nodes report OK, then
 for each scenario (:mod:`buoy_bringup.scenario`, the files of ``share/buoy_bringup/
 scenarios``): sends its mission, waits for the strike conditions, injects the fault through
 the plant's ``inject_fault`` or SIGKILLs the node's process (its PID from the launcher's
-log), waits for the safety supervisor to latch and for the buoy (plant truth) to surface,
-then clears the fault and resets safety (retrying until the cause has cleared), the mission
-(or waits for the respawned mission node) and the plant. Every wait is in simulation time,
-with a wall-clock backstop. Once all have run it stops the graph, reads the one bag of the
-run (each scenario owns the simulation-time range from its start to the next one's), judges
-every scenario and prints the pass/fail table.
+log), waits for the expected outcome (the safety supervisor latched and the buoy, plant
+truth, at the surface; the mission complete; or, with no supervisor left, the buoy at the
+surface), notes the actuator drivers' dead-man trips (/diagnostics), then clears the fault
+and resets safety (retrying until the cause has cleared), the mission (or waits for the
+respawned mission node) and the plant. Every wait is in simulation time, with a wall-clock
+backstop. Once all have run it stops the graph, reads the one bag of the run (each scenario
+owns the simulation-time range from its start to the next one's), judges every scenario and
+prints the pass/fail table. A scenario with ``graph_overrides`` (e.g. the safety node not
+respawned) flies afterwards on a graph of its own, started for it and stopped after it (no
+clean-up), with its own bag.
 
 Output in ``--out`` (default ``runs/scenarios-<date>-<time>``): ``bag/``, ``graph.yaml``,
-``graph.log`` (every node's output) and ``results.json`` (per scenario: name, fault,
-expected and seen cause, ``latch_after`` and ``surface_after`` in s of simulation time,
-``time_range``, the bag's abort causes in it, ``passed``, ``failures``; plus ``speed``,
-``wall_time``). Exit status 0 if every scenario passed, 1 if one failed, 2 on bad input.
+``graph.log`` (every node's output) of the shared graph, the same in ``NAME/`` for each
+scenario on a graph of its own, and ``results.json`` (per scenario: name, fault, expected
+outcome and cause, seen cause, ``latch_after``, ``surface_after``, ``completed_after`` and
+``deadman_after`` in s of simulation time, ``time_range``, its ``bag``, what the bag shows
+in that range (abort causes, completion, dead-man trips), ``passed``, ``failures``; plus
+``speed``, ``wall_time``, ``graph_status``, ``error``). Exit status 0 if every scenario
+passed, 1 if one failed, 2 on bad input.
 """
 import argparse
 import datetime
@@ -34,7 +41,8 @@ from ament_index_python.packages import get_package_share_directory
 from buoy_bringup.demo import graph_at_speed
 from buoy_bringup.graph import load_graph
 from buoy_bringup.launcher import die_with_parent
-from buoy_bringup.scenario import bag_aborts, format_table, judge, load_scenarios, Observation
+from buoy_bringup.scenario import (ACTUATOR_DRIVERS, format_table, judge, load_scenarios,
+                                   Observation, read_outcomes)
 from buoy_control.phases import Phase, phase_name
 from buoy_control.plan import Physics
 from buoy_log.reader import BagError
@@ -66,23 +74,35 @@ class Stopped(Exception):
 class Runner:
     """The runner's ROS side: what it hears of the graph, its service calls, its waits."""
 
-    def __init__(self, node, stop, graph, log_path, speed):
-        self.node, self.stop, self.graph, self.log_path, self.speed = (
-            node, stop, graph, log_path, speed)
-        self.state = self.safety = self.plant = None
-        self.levels = {}
+    def __init__(self, node, stop, speed):
+        self.node, self.stop, self.speed = node, stop, speed
+        self.attach(None, None)
         node.create_subscription(MissionState, 'mission/state', self._set('state'), 10)
         node.create_subscription(SafetyStatus, 'safety/status', self._set('safety'), 10)
         node.create_subscription(PlantState, 'plant/state', self._set('plant'), 10)
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.clients = {}
 
+    def attach(self, graph, log_path):
+        """Follow a newly started graph (its launcher's Popen and log): forget the last one."""
+        self.graph, self.log_path = graph, log_path
+        self.state = self.safety = self.plant = None
+        self.levels = {}
+        self.deadman_trips = {}     # actuator driver: its last reported deadman_trips
+        self.trip_times = []        # simulation s of every rise of one of those counts
+
     def _set(self, name):
         return lambda message: setattr(self, name, message)
 
     def _on_diagnostics(self, message):
         for status in message.status:
-            self.levels[status.name.split(':')[0]] = status.level
+            name = status.name.split(':')[0]
+            self.levels[name] = status.level
+            trips = next((v.value for v in status.values if v.key == 'deadman_trips'), '')
+            if name in ACTUATOR_DRIVERS and trips.isdigit():
+                if int(trips) > self.deadman_trips.get(name, 0):
+                    self.trip_times.append(self.sim_time())
+                self.deadman_trips[name] = int(trips)
 
     def sim_time(self):
         """Return the plant's simulation time (s), which this node's clock follows."""
@@ -179,18 +199,51 @@ class Runner:
         seen.struck = True
         self.say(scenario, f'{scenario.fault.describe()} in {phase_name(self.state.phase)} '
                  f'at {self.depth():.2f} m')
+        expect = scenario.expect
+        if expect.cause:
+            self.watch_latch(scenario, seen, struck_at)
+        elif expect.complete:
+            self.watch_completion(scenario, seen, struck_at)
+        else:
+            self.watch_surface(scenario, seen, struck_at)
+        trips = [t - struck_at for t in self.trip_times if t >= struck_at]
+        if trips:
+            seen.deadman_after = trips[0]
+            self.say(scenario, f"the drivers' dead-man tripped {seen.deadman_after:.1f} s "
+                     'after the fault')
+        return seen, start
+
+    def watch_latch(self, scenario, seen, struck_at):
+        """Wait for the latch, then for the buoy at the surface."""
         if not self.wait(self.latched, sim_timeout=scenario.expect.latch_within + 5.0):
-            return seen, start
+            return
         latched_at = self.sim_time()
         seen.cause, seen.latch_after = self.safety.cause, latched_at - struck_at
         self.say(scenario, f'latched {seen.cause} after {seen.latch_after:.1f} s: '
                  f'{self.safety.reason}')
+        self.watch_surface(scenario, seen, latched_at)
+
+    def watch_surface(self, scenario, seen, since):
+        """Wait for the buoy shallower than the surface depth; surface_after from ``since``."""
         expect = scenario.expect
         if self.wait(lambda: self.depth() is not None and self.depth() < expect.surface_depth,
                      sim_timeout=expect.surface_within + 10.0):
-            seen.surface_after = self.sim_time() - latched_at
+            seen.surface_after = self.sim_time() - since
             self.say(scenario, f'surfaced after {seen.surface_after:.1f} s')
-        return seen, start
+
+    def watch_completion(self, scenario, seen, struck_at):
+        """Wait for the mission to complete (or for a latch, which fails the scenario)."""
+        def ended():
+            return self.latched() or (self.state is not None
+                                      and self.state.phase == Phase.COMPLETE)
+        if not self.wait(ended, sim_timeout=scenario.expect.complete_within + 10.0):
+            return
+        if self.latched():
+            seen.cause, seen.latch_after = self.safety.cause, self.sim_time() - struck_at
+            self.say(scenario, f'latched {seen.cause}: {self.safety.reason}')
+            return
+        seen.completed_after = self.sim_time() - struck_at
+        self.say(scenario, f'mission complete {seen.completed_after:.1f} s after the fault')
 
     def strike(self, scenario):
         """Inject the scenario's fault, or SIGKILL its node."""
@@ -236,11 +289,12 @@ class Runner:
         self.call(Trigger, 'reset', Trigger.Request())
 
 
-def fly(runner, scenario):
-    """Run one scenario and clean up after it; returns (Observation, start s)."""
+def fly(runner, scenario, clean_up=True):
+    """Run one scenario and (unless told not to) clean up after it; (Observation, start s)."""
     wall = time.monotonic()
     seen, start = runner.run(scenario)
-    runner.clean_up(scenario, seen)
+    if clean_up:
+        runner.clean_up(scenario, seen)
     seen.wall_time = time.monotonic() - wall
     return seen, start
 
@@ -251,15 +305,85 @@ def time_ranges(starts, end):
 
 
 def check_bag(bag, observations, ranges):
-    """Give every Observation the abort causes of the bag in its time range."""
+    """Give every Observation what the bag shows in its time range."""
     try:
-        aborts = bag_aborts(bag)
+        outcomes = read_outcomes(bag)
     except BagError as error:
         for seen in observations:
             seen.bag_error = str(error)
         return
     for seen, (start, stop) in zip(observations, ranges):
-        seen.bag_causes = [cause for t, cause in aborts if start <= t < stop]
+        seen.bag_causes = [cause for t, cause in outcomes.aborts if start <= t < stop]
+        seen.bag_completed = any(start <= t < stop for t in outcomes.completions)
+        seen.bag_deadman = sorted({driver for t, driver in outcomes.deadman_trips
+                                   if start <= t < stop})
+
+
+def graph_groups(scenarios, out):
+    """
+    [(directory, respawn overrides, scenarios)]: the graphs to start, in order.
+
+    Every scenario without ``graph_overrides`` flies on one shared graph (in ``out``); each
+    one with overrides gets a graph of its own (in ``out/NAME``), stopped after it.
+    """
+    shared = [s for s in scenarios if not s.own_graph]
+    return ([(out, (), shared)] if shared else []) + [
+        (out / s.name, s.respawn, [s]) for s in scenarios if s.own_graph]
+
+
+def start_graph(directory, speed, respawn=()):
+    """Start the sim graph at ``speed``; its graph.yaml, log, bag and devices in ``directory``."""
+    directory.mkdir(parents=True, exist_ok=True)
+    log_path = directory / 'graph.log'
+    env = dict(os.environ, BUOY_DEVICE_DIR=str(directory / 'devices'),
+               BUOY_BAG=str(directory / 'bag'))
+    with open(log_path, 'wb') as log:
+        graph = subprocess.Popen(
+            [sys.executable, '-m', 'buoy_bringup.launcher',
+             str(graph_at_speed(directory, speed, respawn=respawn))],
+            stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
+            preexec_fn=die_with_parent)    # no graph outlives a killed runner
+    return graph, log_path
+
+
+def stop_graph(graph):
+    """Stop a graph (SIGINT, SIGKILL after STOP_TIMEOUT); return its exit status."""
+    graph.send_signal(signal.SIGINT)
+    try:
+        return graph.wait(timeout=STOP_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        graph.kill()
+        return graph.wait()
+
+
+def fly_on_graph(runner, directory, respawn, scenarios, speed):
+    """
+    Start a graph, fly ``scenarios`` on it, stop it and read its bag.
+
+    Returns (observations, time ranges, the graph's exit status, the error that stopped the
+    run or None). A graph of its own (``respawn`` given) is not cleaned up after its one
+    scenario: it stops.
+    """
+    wall = time.monotonic()
+    graph, log_path = start_graph(directory, speed, respawn)
+    runner.attach(graph, log_path)
+    flown, starts, error = [], [], None
+    try:
+        runner.ready()
+        print(f'[scenarios] graph up in {directory} after {time.monotonic() - wall:.0f} s'
+              + (f' (respawn: {dict(respawn)})' if respawn else ''), flush=True)
+        for scenario in scenarios:
+            seen, start = fly(runner, scenario, clean_up=not respawn)
+            flown.append(seen)
+            starts.append(start)
+        end = runner.sim_time() + 1.0
+    except Stopped as stopped:
+        error, end = str(stopped), float('inf')
+    finally:
+        status = stop_graph(graph)
+    ranges = time_ranges(starts, end)
+    check_bag(directory / 'bag', flown, ranges)
+    return flown, ranges, status, error
 
 
 def parse_args(argv):
@@ -303,43 +427,26 @@ def main(argv=None):
 
 
 def run_all(node, stop, scenarios, out, speed):
-    """Start the graph, fly the scenarios, stop it, judge them from the bag; exit status."""
-    print(f'[scenarios] {len(scenarios)} scenarios on one sim graph at {speed:g}x: '
+    """Fly the scenarios on their graphs, judge them from the bags; the exit status."""
+    groups = graph_groups(scenarios, out)
+    print(f'[scenarios] {len(scenarios)} scenarios on {len(groups)} sim graph(s) at {speed:g}x: '
           f'{", ".join(s.name for s in scenarios)}; output in {out}', flush=True)
-    log_path = out / 'graph.log'
-    env = dict(os.environ, BUOY_DEVICE_DIR=str(out / 'devices'), BUOY_BAG=str(out / 'bag'))
+    runner = Runner(node, stop, speed)
     wall = time.monotonic()
-    with open(log_path, 'wb') as log:
-        graph = subprocess.Popen(
-            [sys.executable, '-m', 'buoy_bringup.launcher', str(graph_at_speed(out, speed))],
-            stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-            preexec_fn=die_with_parent)    # no graph outlives a killed runner
-    runner = Runner(node, stop, graph, log_path, speed)
-    flown, starts, error = [], [], None
-    try:
-        runner.ready()
-        print(f'[scenarios] graph up after {time.monotonic() - wall:.0f} s', flush=True)
-        for scenario in scenarios:
-            seen, start = fly(runner, scenario)
-            flown.append(seen)
-            starts.append(start)
-        end = runner.sim_time() + 1.0
-    except Stopped as stopped:
-        error, end = str(stopped), float('inf')
-    finally:
-        graph.send_signal(signal.SIGINT)
-        try:
-            graph_status = graph.wait(timeout=STOP_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            graph.kill()
-            graph_status = graph.wait()
+    rows, entries, statuses, error = [], [], [], None
+    for directory, respawn, group in groups:
+        flown, ranges, status, error = fly_on_graph(runner, directory, respawn, group, speed)
+        statuses.append(status)
+        for scenario, seen, span in zip(group, flown, ranges):
+            row = (scenario, seen, judge(scenario, seen))
+            rows.append(row)
+            entries.append(result_entry(*row, span, directory / 'bag'))
+        if error:
+            break
     wall_time = time.monotonic() - wall
-    ranges = time_ranges(starts, end)
-    check_bag(out / 'bag', flown, ranges)
-    rows = [(scenario, seen, judge(scenario, seen)) for scenario, seen in zip(scenarios, flown)]
+    graph_status = next((status for status in statuses if status != 0), 0)
     report = {'speed': speed, 'wall_time': round(wall_time, 1), 'graph_status': graph_status,
-              'error': error, 'bag': str(out / 'bag'),
-              'scenarios': [result_entry(*row, span) for row, span in zip(rows, ranges)]}
+              'error': error, 'scenarios': entries}
     (out / 'results.json').write_text(json.dumps(report, indent=2) + '\n')
     print('\n' + format_table(rows), flush=True)
     print(f'[scenarios] {wall_time:.0f} s of wall time; results in {out / "results.json"}',
@@ -350,19 +457,23 @@ def run_all(node, stop, scenarios, out, speed):
     return 0 if complete and all(verdict.passed for _, _, verdict in rows) else 1
 
 
-def result_entry(scenario, seen, verdict, span):
+def result_entry(scenario, seen, verdict, span, bag):
     """One scenario's entry of results.json (``span``: its simulation-time range, s)."""
     def rounded(value):
         return None if value is None or value == float('inf') else round(value, 2)
 
     return {'name': scenario.name, 'description': scenario.description,
             'mission': scenario.mission_name, 'fault': scenario.fault.describe(),
-            'strike': scenario.strike.describe(), 'expected_cause': scenario.expect.cause,
+            'strike': scenario.strike.describe(), 'expected': scenario.expect.describe(),
+            'expected_cause': scenario.expect.cause, 'respawn': dict(scenario.respawn),
             'seen_cause': seen.cause, 'early_cause': seen.early_cause,
             'latch_after': rounded(seen.latch_after),
             'surface_after': rounded(seen.surface_after),
-            'time_range': [rounded(span[0]), rounded(span[1])],
-            'bag_causes': seen.bag_causes, 'bag_error': seen.bag_error,
+            'completed_after': rounded(seen.completed_after),
+            'deadman_after': rounded(seen.deadman_after),
+            'time_range': [rounded(span[0]), rounded(span[1])], 'bag': str(bag),
+            'bag_causes': seen.bag_causes, 'bag_completed': seen.bag_completed,
+            'bag_deadman': seen.bag_deadman, 'bag_error': seen.bag_error,
             'wall_time': rounded(seen.wall_time), 'passed': verdict.passed,
             'failures': list(verdict.failures), 'notes': seen.notes}
 

@@ -1,9 +1,9 @@
 """Scenario files: the shipped ones load, bad ones name file, line and key; pass/fail logic."""
 import pathlib
 
-from buoy_bringup.scenario import (bag_aborts, Expect, Fault, format_table, judge, load_scenario,
-                                   load_scenario_file, load_scenarios, Observation, Scenario,
-                                   ScenarioError, Strike)
+from buoy_bringup.scenario import (BagOutcomes, Expect, Fault, format_table, judge,
+                                   load_scenario, load_scenario_file, load_scenarios,
+                                   Observation, read_outcomes, Scenario, ScenarioError, Strike)
 from buoy_control.phases import Phase
 from buoy_control.safety import FROZEN, HEARTBEAT_LOST, LEAK, OVER_DEPTH, STALE
 from buoy_log.interfaces import DefinitionStore
@@ -17,6 +17,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[1]
 SHIPPED = PACKAGE / 'scenarios'
 MISSIONS = PACKAGE.parent / 'buoy_control' / 'missions'
 EVENT = 'buoy_msgs/msg/MissionEvent'
+DIAGNOSTICS = 'diagnostic_msgs/msg/DiagnosticArray'
 NODES = {'depth_driver', 'imu_driver', 'hull_driver', 'wing_driver', 'ballast_driver',
          'safety', 'mission', 'recorder'}
 HOLD = """name: hold
@@ -40,13 +41,26 @@ def problems(text):
 
 def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
     scenarios = load_scenarios(SHIPPED, mission_dirs=[MISSIONS], killable=NODES)
-    causes = {s.name: s.expect.cause for s in scenarios}
-    assert causes == {'leak': LEAK, 'depth_unplugged': STALE, 'imu_frozen': FROZEN,
-                      'servo_overload': 'actuator_fault', 'pump_stall': 'actuator_fault',
-                      'driver_killed': STALE, 'mission_killed': HEARTBEAT_LOST,
-                      'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK,
-                      'wide_ballast_range': LEAK}
+    outcomes = {s.name: s.expect.describe() for s in scenarios}
+    assert outcomes == {'leak': LEAK, 'depth_unplugged': STALE, 'imu_frozen': FROZEN,
+                        'servo_overload': 'actuator_fault', 'pump_stall': 'actuator_fault',
+                        'driver_killed': STALE, 'mission_killed': HEARTBEAT_LOST,
+                        'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK,
+                        'wide_ballast_range': LEAK, 'descent_leak': LEAK,
+                        'park_imu_frozen': FROZEN, 'inflection_leak': LEAK,
+                        'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK,
+                        'safety_killed': 'complete',
+                        'safety_killed_no_respawn': 'surfaced +deadman'}
+    # Beyond the shallow hold: a fault in every phase of a dive, deep.
+    beyond = {s.strike.phase: s.strike.depth for s in scenarios if s.strike.phase != Phase.HOLD}
+    assert set(beyond) == {Phase.DESCENT, Phase.PARK, Phase.GLIDE_DIVE, Phase.INFLECT,
+                           Phase.GLIDE_CLIMB, Phase.ASCENT}
+    assert all(depth >= 1.5 for depth in beyond.values()), beyond
     by_name = {s.name: s for s in scenarios}
+    assert by_name['safety_killed'].fault == Fault(kill='safety')
+    assert not by_name['safety_killed'].own_graph
+    assert by_name['safety_killed_no_respawn'].respawn == (('safety', False),)
+    assert by_name['safety_killed_no_respawn'].own_graph
     assert by_name['mission_killed'].fault == Fault(kill='mission')
     assert by_name['over_depth'].fault == Fault('plant', 'flood', 30.0, 0.8)
     assert by_name['over_depth'].mission_name == 'hold-shallow'        # inline
@@ -76,7 +90,7 @@ colour: red
         "bad.yaml:6: expect.cause: 'gremlins' is not one of: over_depth,",
         'bad.yaml:6: expect.latch_within: 0 s is outside 0.1..100000 s',
         'bad.yaml:7: colour: unknown key (allowed: name, description, mission, strike, fault, '
-        'expect)',
+        'expect, graph_overrides)',
     ]
     assert len(lines) >= len(expected), lines
     for prefix in expected:
@@ -99,7 +113,23 @@ colour: red
     ('fault: {device: sonar, fault: leak}\n', "bad.yaml:1: fault.device: 'sonar' is not one of"),
     ('fault: {device: plant, fault: leak}\n', "bad.yaml:1: fault.fault: 'leak' is not one of: "
      'flood'),
-    ('expect: {latch_within: 5}\n', 'bad.yaml:1: expect.cause: missing (required)'),
+    ('expect: {latch_within: 5}\n', 'bad.yaml:1: expect.cause: missing (required, or give '
+     'complete: true or deadman: true)'),
+    ('expect: {deadman: false}\n', 'bad.yaml:1: expect.cause: missing (required'),
+    ('expect: {cause: leak, complete: true}\n', 'bad.yaml:1: expect.complete: a mission that '
+     'completes latches no cause'),
+    ('expect: {deadman: yes please}\n', 'bad.yaml:1: expect.deadman: must be true or false, '
+     "got 'yes please'"),
+    ('graph_overrides: {respawn: {safety: false}, nodes: 3}\n', 'bad.yaml:1: '
+     'graph_overrides.nodes: unknown key (allowed: respawn)'),
+    ('graph_overrides: {}\n', 'bad.yaml:1: graph_overrides.respawn: missing'),
+    ('graph_overrides: {respawn: [safety]}\n', 'bad.yaml:1: graph_overrides.respawn: must be a '
+     'non-empty mapping'),
+    ('graph_overrides:\n  respawn: {plant: false}\n', 'bad.yaml:2: '
+     "graph_overrides.respawn.plant: no node 'plant' that may respawn (there are: "
+     'ballast_driver'),
+    ('graph_overrides:\n  respawn: {safety: 0}\n', 'bad.yaml:2: graph_overrides.respawn.safety: '
+     'must be true or false, got 0'),
     ('expect: {cause: stale, cause: leak}\n', 'bad.yaml:1: expect.cause: duplicate key'),
     ('name: 3\n', 'bad.yaml:1: name: must be a non-empty string, got 3'),
 ])
@@ -174,25 +204,105 @@ def test_judge_passes_only_the_expected_outcome(seen, failure):
     assert table.endswith(f'{int(verdict.passed)} of 1 scenarios passed')
 
 
-def test_bag_aborts_reads_the_supervisors_abort_events(tmp_path):
+COMPLETES = Scenario('safety_killed', '', HOLD, 'hold', Strike(depth=1.5), Fault(kill='safety'),
+                     Expect('', complete=True, complete_within=200.0))
+SURFACES = Scenario('safety_killed_no_respawn', '', HOLD, 'hold', Strike(depth=1.5),
+                    Fault(kill='safety'), Expect('', surface_within=100.0, deadman=True),
+                    respawn=(('safety', False),))
+
+
+@pytest.mark.parametrize('scenario, seen, failure', [
+    (COMPLETES, Observation(struck=True, completed_after=150.0, bag_causes=[],
+                            bag_completed=True), None),
+    (COMPLETES, Observation(struck=True, completed_after=150.0, deadman_after=6.0,
+                            bag_causes=[], bag_completed=True), None),
+    (COMPLETES, Observation(struck=True, bag_causes=[]),
+     'the mission did not complete within 200 s of the fault'),
+    (COMPLETES, Observation(struck=True, completed_after=201.0, bag_causes=[],
+                            bag_completed=True), 'completed after 201.0 s > 200 s'),
+    (COMPLETES, Observation(struck=True, cause='stuck', latch_after=10.0, bag_causes=['stuck']),
+     'latched stuck, expected the mission to complete'),
+    (COMPLETES, Observation(struck=True, completed_after=150.0, bag_causes=[]),
+     'bag: no mission complete event in its time range'),
+    (COMPLETES, Observation(struck=True, completed_after=150.0, bag_causes=['stuck'],
+                            bag_completed=True), 'bag: aborts (stuck) in its time range'),
+    (SURFACES, Observation(struck=True, surface_after=60.0, deadman_after=5.1, bag_causes=[],
+                           bag_deadman=['ballast_driver', 'wing_driver']), None),
+    (SURFACES, Observation(struck=True, deadman_after=5.1, bag_causes=[],
+                           bag_deadman=['wing_driver']),
+     'not at the surface (< 0.4 m) within 100 s of the fault'),
+    (SURFACES, Observation(struck=True, surface_after=101.0, deadman_after=5.1, bag_causes=[],
+                           bag_deadman=['wing_driver']), 'surfaced after 101.0 s > 100 s'),
+    (SURFACES, Observation(struck=True, surface_after=60.0, bag_causes=[],
+                           bag_deadman=['wing_driver']),
+     'no dead-man trip of wing_driver or ballast_driver after the fault'),
+    (SURFACES, Observation(struck=True, surface_after=60.0, deadman_after=5.1, bag_causes=[]),
+     'bag: no dead-man trip in its time range'),
+    (SURFACES, Observation(surface_after=60.0, bag_causes=[]),
+     'the strike conditions (at 1.5 m) never came'),
+])
+def test_judge_passes_a_completion_or_a_dead_man_surfacing_only_as_expected(
+        scenario, seen, failure):
+    verdict = judge(scenario, seen)
+    assert verdict.passed == (failure is None), verdict.failures
+    if failure is not None:
+        assert any(f.startswith(failure) for f in verdict.failures), verdict.failures
+    row = format_table([(scenario, seen, verdict)]).splitlines()[2]
+    assert f'{scenario.name}  {scenario.expect.describe()}  ' in row
+    assert row.endswith('PASS' if failure is None else 'FAIL')
+
+
+def driver_status(name, trips):
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    return DiagnosticStatus(name=f'{name}: {name.split("_")[0]}', values=[
+        KeyValue(key='deadman', value='tripped' if trips else 'off'),
+        KeyValue(key='deadman_trips', value=str(trips))])
+
+
+def test_read_outcomes_reads_aborts_completions_and_dead_man_trips(tmp_path):
     from buoy_msgs.msg import MissionEvent
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.serialization import serialize_message
 
     store = DefinitionStore()
     writer = BagWriter(tmp_path / 'bag', WriterOptions(fsync=False))
     for topic in ('/safety/events', '/mission/events'):
         writer.add_topic(TopicInfo(topic, EVENT, [QosProfile()]), store.definition(EVENT))
+    writer.add_topic(TopicInfo('/diagnostics', DIAGNOSTICS, [QosProfile()]),
+                     store.definition(DIAGNOSTICS))
     for seconds, topic, kind, cause in [
             (1.0, '/safety/events', MissionEvent.KIND_SAFETY_TRIGGER, LEAK),
             (1.5, '/safety/events', MissionEvent.KIND_ABORT, LEAK),
             (2.0, '/mission/events', MissionEvent.KIND_ABORT, 'mission'),
+            (5.0, '/mission/events', MissionEvent.KIND_MISSION_COMPLETE, ''),
             (9.0, '/safety/events', MissionEvent.KIND_ABORT, STALE)]:
         message = MissionEvent(kind=kind, cause=cause, message=f'{cause}!')
         writer.write(topic, serialize_message(message), int(seconds * 1e9))
+    # The wing driver trips at 3 s (0 -> 1), stays tripped, trips again at 7 s; the ballast
+    # driver starts at 1 (a trip before the bag began counts when it is first seen).
+    for seconds, statuses in [
+            (2.0, [driver_status('wing_driver', 0), DiagnosticStatus(name='safety: armed')]),
+            (3.0, [driver_status('wing_driver', 1), driver_status('depth_driver', 4)]),
+            (4.0, [driver_status('wing_driver', 1)]),
+            (6.0, [driver_status('ballast_driver', 1)]),
+            (7.0, [driver_status('wing_driver', 2), driver_status('ballast_driver', 1)])]:
+        writer.write('/diagnostics', serialize_message(DiagnosticArray(status=statuses)),
+                     int(seconds * 1e9))
     writer.close()
-    assert bag_aborts(tmp_path / 'bag') == [(1.5, LEAK), (9.0, STALE)]
+    assert read_outcomes(tmp_path / 'bag') == BagOutcomes(
+        aborts=[(1.5, LEAK), (9.0, STALE)], completions=[5.0], mission_events=2,
+        deadman_trips=[(3.0, 'wing_driver'), (6.0, 'ballast_driver'), (7.0, 'wing_driver')])
     with pytest.raises(BagError, match='no such bag'):
-        bag_aborts(tmp_path / 'nothing')
+        read_outcomes(tmp_path / 'nothing')
     (tmp_path / 'empty').mkdir()
     with pytest.raises(BagError, match='no .mcap file'):
-        bag_aborts(tmp_path / 'empty')
+        read_outcomes(tmp_path / 'empty')
+
+
+def test_read_outcomes_needs_both_event_topics(tmp_path):
+    writer = BagWriter(tmp_path / 'bag', WriterOptions(fsync=False))
+    writer.add_topic(TopicInfo('/safety/events', EVENT, [QosProfile()]),
+                     DefinitionStore().definition(EVENT))
+    writer.close()
+    with pytest.raises(BagError, match='no /mission/events topic'):
+        read_outcomes(tmp_path / 'bag')
