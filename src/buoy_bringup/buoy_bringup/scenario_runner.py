@@ -261,13 +261,15 @@ class Runner:
         Clear the fault; reset safety, the mission and the plant for the next scenario.
 
         A mission still flying (the scenario failed before a latch) is aborted first, so that
-        one failure does not leave the next scenario a busy mission node.
+        one failure does not leave the next scenario a busy mission node; a completed one is
+        only reset.
         """
         fault = scenario.fault
         if fault.device:
             self.call(InjectFault, 'inject_fault',
                       InjectFault.Request(device=fault.device, fault='clear'))
-        if not self.latched() and self.state is not None and self.state.phase != Phase.IDLE:
+        if not self.latched() and self.state is not None and self.state.phase not in (
+                Phase.IDLE, Phase.COMPLETE):
             self.call(AbortMission, 'safety/abort',
                       AbortMission.Request(reason=f'scenario {scenario.name}: clean-up'))
             self.wait(self.latched, wall_timeout=SERVICE_TIMEOUT)
