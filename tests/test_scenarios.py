@@ -25,7 +25,7 @@ PHASES = {'descent', 'park', 'glide_dive', 'inflect', 'glide_climb', 'ascent'}
 
 @pytest.mark.slow
 @pytest.mark.timeout(WAIT + 120)
-def test_every_scenario_ends_latched_at_the_surface_with_its_cause_in_the_bag(
+def test_every_scenario_ends_as_expected_and_its_bag_shows_it(
         processes, wait_until, tmp_path):
     out = tmp_path / 'run'
     runner = processes.start([sys.executable, '-m', 'buoy_bringup.scenario_runner',
