@@ -165,6 +165,7 @@ class SafetySupervisor:
     _seen: frozenset = frozenset()
     _history_since: float = None
     _checked_at: float = None
+    _started_at: float = None    # s: the first step (a respawn's sensors count from it)
     _mission_lost: str = ''
     _emergency: tuple = None     # (ballast deadline, wing deadline), s
 
@@ -222,8 +223,11 @@ class SafetySupervisor:
 
         if s.depth is not None and s.depth > lim.max_depth:
             add(OVER_DEPTH, f'depth {s.depth:.2f} m below max_depth {lim.max_depth:g} m')
+        # A sensor not heard since the supervisor started is as old as the supervisor: a
+        # supervisor respawned mid-mission arms at once on the mission's plan, and its
+        # subscriptions get stale_after to hear the drivers before it blames them.
         for cause, reason in s.health(now, lim.stale_after, lim.imu_frozen_after,
-                                      lim.hull_pressure):
+                                      lim.hull_pressure, since=self._started_at):
             add(cause, reason)
         if self.armed:
             self._motion_causes(now, s, add)
@@ -283,6 +287,8 @@ class SafetySupervisor:
         reported once); the first while armed and unlatched latches the abort. An age cause
         (AGE_CAUSES) counts from the second step in a row that sees it.
         """
+        if self._started_at is None:
+            self._started_at = now
         seen = self.causes(now, sensors)
         found = [t for t in seen if t.cause not in AGE_CAUSES or t.cause in self._seen]
         self._seen = frozenset(t.cause for t in seen)

@@ -40,21 +40,25 @@ class Sensors:
         self.imu_reading = None      # the latest IMU values, compared exactly
         self.imu_changed = None      # s: when they last differed from the ones before
 
-    def age(self, name, now):
-        """Seconds since ``name`` was last heard; infinite if never."""
+    def age(self, name, now, since=None):
+        """Seconds since ``name`` was last heard; if never, since ``since`` (s), else infinite."""
         heard = self.heard[name]
-        return float('inf') if heard is None else now - heard
+        if heard is None:
+            return float('inf') if since is None else now - since
+        return now - heard
 
-    def stale(self, now, stale_after):
+    def stale(self, now, stale_after, since=None):
         """Names of the sensors older than ``stale_after[name]`` (s), in SENSORS order."""
-        return [name for name in SENSORS if self.age(name, now) > stale_after[name]]
+        return [name for name in SENSORS if self.age(name, now, since) > stale_after[name]]
 
-    def health(self, now, stale_after, imu_frozen_after, hull_pressure):
+    def health(self, now, stale_after, imu_frozen_after, hull_pressure, since=None):
         """
         Every sensor or actuator health problem now, as (cause, reason) pairs.
 
         ``stale_after``: {sensor: s}; ``imu_frozen_after``: s; ``hull_pressure``: (low,
-        high) Pa. One place for the self-test, the machine and the supervisor.
+        high) Pa; ``since``: when the listener started (s), the age of a sensor it never
+        heard (None: such a sensor is stale at once). One place for the self-test, the
+        machine and the supervisor.
         """
         found = []
         if self.leak:
@@ -63,10 +67,10 @@ class Sensors:
         if self.hull_pressure is not None and not low <= self.hull_pressure <= high:
             found.append((HULL_PRESSURE, f'hull pressure {self.hull_pressure:.0f} Pa outside '
                           f'{low:.0f}..{high:.0f} Pa'))
-        stale = self.stale(now, stale_after)
+        stale = self.stale(now, stale_after, since)
         if stale:
             found.append((STALE, 'stale: ' + ', '.join(
-                f'{name} {self.age(name, now):.1f} s > {stale_after[name]:g} s'
+                f'{name} {self.age(name, now, since):.1f} s > {stale_after[name]:g} s'
                 for name in stale)))
         frozen = self.imu_frozen_for()
         if frozen > imu_frozen_after:

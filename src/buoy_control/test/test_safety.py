@@ -394,3 +394,27 @@ def test_an_emergency_the_actuators_do_not_follow_is_reported_after_their_travel
     assert supervisor.emergency_unmet(73.0, world.sensors) == []
     world.sensors.on_wing(73.0, 0.5, 0.5, 0, True)              # a wing that stays angled
     assert 'wing at 28.6 deg' in supervisor.emergency_unmet(73.0, world.sensors)[0]
+
+
+def test_a_respawned_supervisor_gives_its_sensors_stale_after_before_it_blames_them():
+    # Respawned mid-mission: the heartbeat and the plan arm it at once, but its sensor
+    # subscriptions have not heard the drivers yet. Found flying ./buoy chaos (seed 19): a
+    # supervisor killed at park came back and latched "stale: depth inf s > 3 s".
+    world = World()
+    world.depth_of_time = lambda t: 3.0
+    world.silent = {'depth', 'hull', 'wing', 'ballast'}
+    world.run(100.0, 100.8)                     # less than the depth's 1 s
+    assert world.supervisor.armed and world.supervisor.latched is None
+    world.silent = set()
+    world.run(100.9, 110.0)
+    assert world.supervisor.latched is None
+    # A sensor that never comes is stale once its stale_after has passed since the start.
+    respawned = World()
+    respawned.depth_of_time = lambda t: 3.0
+    respawned.silent = {'ballast'}
+    respawned.run(200.0, 201.9)
+    assert respawned.supervisor.latched is None
+    respawned.run(202.0, 202.5)
+    latched = respawned.supervisor.latched
+    assert latched.cause == STALE and latched.reason.startswith('stale: ballast 2.'), latched
+    assert latched.reason.endswith(' s > 2 s') and latched.time < 202.5
