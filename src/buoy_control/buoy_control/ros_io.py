@@ -50,37 +50,47 @@ class SensorInputs:
         self.node = node
         self.sensors = sensors
 
-        def depth(message):
+        def timed(take):
+            # A reading that arrives before simulation time has begun (a node just
+            # respawned, its /clock not heard yet) is not taken: heard "at 0 s" it would
+            # look as old as the simulation at the first check, and be stale.
+            def callback(message):
+                now = seconds(node)
+                if now:
+                    take(now, message)
+            return callback
+
+        def depth(now, message):
             stamp = message.header.stamp
-            sensors.on_depth(seconds(node), message.depth, stamp.sec + stamp.nanosec * 1e-9)
+            sensors.on_depth(now, message.depth, stamp.sec + stamp.nanosec * 1e-9)
             if on_depth is not None:
                 on_depth()
 
-        def hull(message):
-            sensors.on_hull(seconds(node), message.internal_pressure, message.leak)
+        def hull(now, message):
+            sensors.on_hull(now, message.internal_pressure, message.leak)
 
-        def wing(message):
-            sensors.on_wing(seconds(node), message.angle, message.target,
-                            message.hardware_error, message.torque_enabled,
-                            (message.min_angle, message.max_angle))
+        def wing(now, message):
+            sensors.on_wing(now, message.angle, message.target, message.hardware_error,
+                            message.torque_enabled, (message.min_angle, message.max_angle))
 
-        def ballast(message):
-            sensors.on_ballast(seconds(node), message.volume, message.target_volume,
-                               message.fault, message.at_limit,
-                               (message.min_volume, message.max_volume))
+        def ballast(now, message):
+            sensors.on_ballast(now, message.volume, message.target_volume, message.fault,
+                               message.at_limit, (message.min_volume, message.max_volume))
 
         self.imu = PolledSubscription(node, Imu, 'imu/data', IMU_QUEUE, raw=True)
         self.subscriptions = [
-            node.create_subscription(Depth, 'depth', depth, SENSOR_QUEUE),
-            node.create_subscription(HullStatus, 'hull/status', hull, SENSOR_QUEUE),
-            node.create_subscription(WingState, 'wing/state', wing, SENSOR_QUEUE),
-            node.create_subscription(BallastState, 'ballast/state', ballast, SENSOR_QUEUE)]
+            node.create_subscription(Depth, 'depth', timed(depth), SENSOR_QUEUE),
+            node.create_subscription(HullStatus, 'hull/status', timed(hull), SENSOR_QUEUE),
+            node.create_subscription(WingState, 'wing/state', timed(wing), SENSOR_QUEUE),
+            node.create_subscription(BallastState, 'ballast/state', timed(ballast),
+                                     SENSOR_QUEUE)]
 
     def take_polled(self) -> None:
-        """Feed the IMU messages that arrived since the last step, heard now."""
+        """Feed the IMU messages that arrived since the last step, heard now (once time runs)."""
         now = seconds(self.node)
         for data in self.imu.take():
-            self.sensors.on_imu(now, imu_reading(data))
+            if now:
+                self.sensors.on_imu(now, imu_reading(data))
 
 
 def imu_reading(cdr: bytes) -> tuple:

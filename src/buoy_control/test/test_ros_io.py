@@ -18,3 +18,32 @@ def test_the_reading_is_the_messages_orientation_and_rates_whatever_the_frame_id
     message.angular_velocity_covariance[0] = 98.0
     message.linear_acceleration.x = 9.81
     assert imu_reading(serialize_message(message)) == (0.1, -0.2, 0.3, 0.927, 0.01, -0.02, 0.03)
+
+
+def test_a_reading_before_simulation_time_begins_is_not_taken():
+    # A node respawned on simulation time hears the drivers before its first /clock: a
+    # reading taken "at 0 s" was as old as the simulation at the first check, and a
+    # respawned supervisor latched "stale: hull 373.0 s > 10 s" (./buoy chaos, seed 20).
+    import rclpy
+    from buoy_control.ros_io import SensorInputs
+    from buoy_control.sensors import Sensors
+    from buoy_msgs.msg import HullStatus, WingState
+    from rclpy.parameter import Parameter
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        for sim_time, taken in ((True, False), (False, True)):
+            node = rclpy.create_node('inputs', context=context, parameter_overrides=[
+                Parameter('use_sim_time', value=sim_time)])
+            sensors = Sensors()
+            inputs = SensorInputs(node, sensors)
+            callbacks = {s.topic_name.lstrip('/'): s.callback for s in inputs.subscriptions}
+            callbacks['hull/status'](HullStatus(internal_pressure=100000.0))
+            callbacks['wing/state'](WingState(angle=1.0, min_angle=-1.5, max_angle=1.5))
+            assert (sensors.heard['hull'] is not None) == taken
+            assert (sensors.hull_pressure == 100000.0) == taken
+            assert (sensors.wing_angle == 1.0) == taken
+            node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
