@@ -25,6 +25,8 @@ COMMAND_LINE_TOOLS = {
     ('buoy_control', 'mission_cli'),
     ('buoy_identify', 'identify'),
     ('buoy_identify', 'validate'),
+    ('buoy_campaign', 'campaign'),
+    ('buoy_campaign', 'mission_check'),
 }
 
 

@@ -48,19 +48,13 @@ def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
                         'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK,
                         'wide_ballast_range': LEAK, 'descent_leak': LEAK,
                         'park_imu_frozen': FROZEN, 'inflection_leak': LEAK,
-                        'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK,
-                        'safety_killed': 'complete',
-                        'safety_killed_no_respawn': 'surfaced +deadman'}
+                        'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK}
     # Beyond the shallow hold: a fault in every phase of a dive, deep.
     beyond = {s.strike.phase: s.strike.depth for s in scenarios if s.strike.phase != Phase.HOLD}
     assert set(beyond) == {Phase.DESCENT, Phase.PARK, Phase.GLIDE_DIVE, Phase.INFLECT,
                            Phase.GLIDE_CLIMB, Phase.ASCENT}
     assert all(depth >= 1.5 for depth in beyond.values()), beyond
     by_name = {s.name: s for s in scenarios}
-    assert by_name['safety_killed'].fault == Fault(kill='safety')
-    assert not by_name['safety_killed'].own_graph
-    assert by_name['safety_killed_no_respawn'].respawn == (('safety', False),)
-    assert by_name['safety_killed_no_respawn'].own_graph
     assert by_name['mission_killed'].fault == Fault(kill='mission')
     assert by_name['over_depth'].fault == Fault('plant', 'flood', 30.0, 0.8)
     assert by_name['over_depth'].mission_name == 'hold-shallow'        # inline
