@@ -28,7 +28,8 @@ def share_file(package, *parts):
     return os.path.join(get_package_share_directory(package), *parts)
 
 
-def _read_nodes(path):
+def read_mapping(path, expected):
+    """Return the YAML mapping in ``path``; a ConfigurationError names the file and why."""
     try:
         with open(path, encoding='utf-8') as stream:
             data = yaml.safe_load(stream) or {}
@@ -37,7 +38,12 @@ def _read_nodes(path):
     except yaml.YAMLError as error:
         raise ConfigurationError(f'{path}: not valid YAML: {error}') from error
     if not isinstance(data, dict):
-        raise ConfigurationError(f'{path}: not a ROS 2 parameters file (a mapping of nodes)')
+        raise ConfigurationError(f'{path}: {expected}')
+    return data
+
+
+def _read_nodes(path):
+    data = read_mapping(path, 'not a ROS 2 parameters file (a mapping of nodes)')
     nodes = {}
     for node, body in data.items():
         block = body.get(ROS_PARAMETERS) if isinstance(body, dict) else None

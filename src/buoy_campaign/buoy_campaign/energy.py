@@ -17,9 +17,8 @@ glide yo), and the battery's ``capacity`` gives the endurance in cycles.
 import math
 
 from buoy_control.phases import Phase, phase_name
-import yaml
 
-from .configuration import ConfigurationError, share_file
+from .configuration import ConfigurationError, read_mapping, share_file
 from .stepper import PUMP_RUNNING, PUMPED_OUT, SERVO_MOVING
 
 JOULES_PER_WH = 3600.0
@@ -27,19 +26,7 @@ SCHEMA = {'pump': ('efficiency', 'running_power'),
           'servo': ('moving_power', 'holding_power'),
           'hotel': ('power',),
           'battery': ('capacity',)}
-
-
-def _read(path):
-    try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream) or {}
-    except OSError as error:
-        raise ConfigurationError(f'{path}: cannot read: {error.strerror}') from error
-    except yaml.YAMLError as error:
-        raise ConfigurationError(f'{path}: not valid YAML: {error}') from error
-    if not isinstance(data, dict):
-        raise ConfigurationError(f'{path}: expected sections {", ".join(SCHEMA)}')
-    return data
+EXPECTED = f'expected sections {", ".join(SCHEMA)}'
 
 
 def load_energy_parameters(path=None):
@@ -49,7 +36,7 @@ def load_energy_parameters(path=None):
     if path is not None:
         sources.append(path)
     for source in sources:
-        for section, entries in _read(source).items():
+        for section, entries in read_mapping(source, EXPECTED).items():
             if section not in SCHEMA or not isinstance(entries, dict):
                 raise ConfigurationError(f'{source}: unknown section {section!r}; known: '
                                          f'{", ".join(SCHEMA)}')
