@@ -162,6 +162,7 @@ def one_run(runner, plan, directory, args, mission_file, duration):
             runner.fly(run, mission_file, duration)
         finally:
             stop_graph(graph)
+            runner.forget_graph()
             read_bag(run, directory / 'bag')
             run.wall_time = time.monotonic() - wall
     return run

@@ -64,6 +64,7 @@ RESET_PERIOD = 1.0            # wall s between safety/reset attempts
 WALL_FACTOR = 3.0             # a wait of T simulation s gives up after 3 T / speed + margin
 WALL_MARGIN = 60.0            # wall s
 STOP_TIMEOUT = 60.0           # wall s for the graph to stop after SIGINT
+QUIET_TIME = 0.5              # wall s with no /diagnostics: a stopped graph's last ones are in
 NOT_KILLABLE = ('plant',)     # required: killing it stops the graph
 
 
@@ -76,6 +77,7 @@ class Runner:
 
     def __init__(self, node, stop, speed):
         self.node, self.stop, self.speed = node, stop, speed
+        self.diagnostics_heard = time.monotonic()
         self.attach(None, None)
         node.create_subscription(MissionState, 'mission/state', self._set('state'), 10)
         node.create_subscription(SafetyStatus, 'safety/status', self._set('safety'), 10)
@@ -95,6 +97,7 @@ class Runner:
         return lambda message: setattr(self, name, message)
 
     def _on_diagnostics(self, message):
+        self.diagnostics_heard = time.monotonic()
         for status in message.status:
             name = status.name.split(':')[0]
             self.levels[name] = status.level
@@ -103,6 +106,20 @@ class Runner:
                 if int(trips) > self.deadman_trips.get(name, 0):
                     self.trip_times.append(self.sim_time())
                 self.deadman_trips[name] = int(trips)
+
+    def forget_graph(self):
+        """
+        After a graph has stopped: take what it sent last, then forget it.
+
+        Its last /diagnostics can still wait in this node's queue; taken after the next
+        graph is attached they would pass for that graph's (a dead-man count of the old
+        graph hiding the new graph's trip, or its drivers' OK levels).
+        """
+        deadline = time.monotonic() + STOP_TIMEOUT
+        while (time.monotonic() - self.diagnostics_heard <= QUIET_TIME
+               and time.monotonic() < deadline and not self.stop):
+            rclpy.spin_once(self.node, timeout_sec=0.05)
+        self.attach(None, None)
 
     def sim_time(self):
         """Return the plant's simulation time (s), which this node's clock follows."""
@@ -302,8 +319,13 @@ def fly(runner, scenario, clean_up=True):
 
 
 def time_ranges(starts, end):
-    """[(start, stop)] of simulation time: each scenario's until the next one starts."""
-    return list(zip(starts, starts[1:] + [end]))
+    """
+    [(start, stop)] of simulation time: each scenario's until the next one starts.
+
+    The first scenario's range starts at 0: what its graph logged while starting is its own
+    (a graph of its own is one scenario's whole span).
+    """
+    return list(zip([0.0] + starts[1:], starts[1:] + [end]))
 
 
 def check_bag(bag, observations, ranges):
@@ -383,6 +405,7 @@ def fly_on_graph(runner, directory, respawn, scenarios, speed):
         error, end = str(stopped), float('inf')
     finally:
         status = stop_graph(graph)
+        runner.forget_graph()
     ranges = time_ranges(starts, end)
     check_bag(directory / 'bag', flown, ranges)
     return flown, ranges, status, error

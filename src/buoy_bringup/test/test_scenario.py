@@ -4,6 +4,7 @@ import pathlib
 from buoy_bringup.scenario import (BagOutcomes, Expect, Fault, format_table, judge,
                                    load_scenario, load_scenario_file, load_scenarios,
                                    Observation, read_outcomes, Scenario, ScenarioError, Strike)
+from buoy_bringup.scenario_runner import time_ranges
 from buoy_control.phases import Phase
 from buoy_control.safety import FROZEN, HEARTBEAT_LOST, LEAK, OVER_DEPTH, STALE
 from buoy_log.interfaces import DefinitionStore
@@ -48,13 +49,19 @@ def test_the_shipped_scenarios_load_and_cover_every_fault_of_the_issue():
                         'over_depth': OVER_DEPTH, 'glide_dive_leak': LEAK,
                         'wide_ballast_range': LEAK, 'descent_leak': LEAK,
                         'park_imu_frozen': FROZEN, 'inflection_leak': LEAK,
-                        'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK}
+                        'glide_climb_imu_frozen': FROZEN, 'ascent_leak': LEAK,
+                        'safety_killed': 'complete',
+                        'safety_killed_no_respawn': 'surfaced +deadman'}
     # Beyond the shallow hold: a fault in every phase of a dive, deep.
     beyond = {s.strike.phase: s.strike.depth for s in scenarios if s.strike.phase != Phase.HOLD}
     assert set(beyond) == {Phase.DESCENT, Phase.PARK, Phase.GLIDE_DIVE, Phase.INFLECT,
                            Phase.GLIDE_CLIMB, Phase.ASCENT}
     assert all(depth >= 1.5 for depth in beyond.values()), beyond
     by_name = {s.name: s for s in scenarios}
+    assert by_name['safety_killed'].fault == Fault(kill='safety')
+    assert not by_name['safety_killed'].own_graph
+    assert by_name['safety_killed_no_respawn'].respawn == (('safety', False),)
+    assert by_name['safety_killed_no_respawn'].own_graph
     assert by_name['mission_killed'].fault == Fault(kill='mission')
     assert by_name['over_depth'].fault == Fault('plant', 'flood', 30.0, 0.8)
     assert by_name['over_depth'].mission_name == 'hold-shallow'        # inline
@@ -300,3 +307,10 @@ def test_read_outcomes_needs_both_event_topics(tmp_path):
     writer.close()
     with pytest.raises(BagError, match='no /mission/events topic'):
         read_outcomes(tmp_path / 'bag')
+
+
+def test_each_scenario_owns_its_time_range_and_the_first_its_graphs_start_up():
+    # A dead-man trip logged while a graph of its own started was outside the old range,
+    # which began at the scenario's own start.
+    assert time_ranges([5.0], 90.0) == [(0.0, 90.0)]
+    assert time_ranges([5.0, 40.0, 70.0], 90.0) == [(0.0, 40.0), (40.0, 70.0), (70.0, 90.0)]

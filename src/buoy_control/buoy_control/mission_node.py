@@ -64,7 +64,8 @@ class MissionNode(LeanEntities, Node):
         self.sensor_inputs = ros_io.SensorInputs(self, self.machine.sensors)
         self.create_subscription(SafetyStatus, 'safety/status', self.on_safety, 10)
         self.state_publisher = self.create_publisher(MissionState, 'mission/state', 10)
-        self.event_publisher = self.create_publisher(MissionEvent, 'mission/events', 50)
+        self.event_publisher = self.create_publisher(MissionEvent, 'mission/events',
+                                                     ros_io.EVENTS_QOS)
         self.plan_publisher = self.create_publisher(String, 'mission/plan', ros_io.PLAN_QOS)
         self.wing_publisher = self.create_publisher(WingCommand, 'mission/wing_command', 10)
         self.ballast_publisher = self.create_publisher(

@@ -17,6 +17,12 @@ SENSOR_QUEUE = 10
 IMU_QUEUE = 50          # IMU messages kept between two steps: a second at 50 Hz
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# mission/events and safety/events: the last EVENTS_KEPT stay with their publisher, so that
+# a subscriber that matches late (the recorder, when the node has just been respawned) still
+# gets the events published before it matched. Volatile subscribers match too.
+EVENTS_KEPT = 50
+EVENTS_QOS = QoSProfile(depth=EVENTS_KEPT, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 KINDS = {'mission_started': MissionEvent.KIND_MISSION_STARTED,
          'phase_changed': MissionEvent.KIND_PHASE_CHANGED,
          'mode_switched': MissionEvent.KIND_MODE_SWITCHED,
@@ -78,12 +84,19 @@ class SensorInputs:
                                message.at_limit, (message.min_volume, message.max_volume))
 
         self.imu = PolledSubscription(node, Imu, 'imu/data', IMU_QUEUE, raw=True)
-        self.subscriptions = [
-            node.create_subscription(Depth, 'depth', timed(depth), SENSOR_QUEUE),
-            node.create_subscription(HullStatus, 'hull/status', timed(hull), SENSOR_QUEUE),
-            node.create_subscription(WingState, 'wing/state', timed(wing), SENSOR_QUEUE),
-            node.create_subscription(BallastState, 'ballast/state', timed(ballast),
-                                     SENSOR_QUEUE)]
+        self.by_sensor = {
+            'depth': node.create_subscription(Depth, 'depth', timed(depth), SENSOR_QUEUE),
+            'imu': self.imu,
+            'hull': node.create_subscription(HullStatus, 'hull/status', timed(hull),
+                                             SENSOR_QUEUE),
+            'wing': node.create_subscription(WingState, 'wing/state', timed(wing),
+                                             SENSOR_QUEUE),
+            'ballast': node.create_subscription(BallastState, 'ballast/state', timed(ballast),
+                                                SENSOR_QUEUE)}
+
+    def publisher_counts(self, names) -> dict:
+        """Return {sensor: how many publishers its topic has} for the sensors ``names``."""
+        return {name: self.by_sensor[name].get_publisher_count() for name in names}
 
     def take_polled(self) -> None:
         """Feed the IMU messages that arrived since the last step, heard now (once time runs)."""

@@ -13,6 +13,7 @@ Limits: the running mission's (``mission/plan``), else the parameters. Services
 ``safety/abort`` (AbortMission) and ``safety/reset`` (std_srvs/Trigger).
 """
 import math
+import time
 
 from buoy_msgs.msg import (BallastCommand, MissionEvent, MissionState, SafetyStatus,
                            WingCommand)
@@ -30,7 +31,7 @@ from .mission import load_mission, MissionError
 from .phases import Phase
 from .safety import (ARMING_PHASES, COMMANDED, EMERGENCY_NOT_FOLLOWED, Heartbeat,
                      MISSION_ABORT, SafetyLimits, SafetySupervisor)
-from .sensors import Sensors
+from .sensors import FirstReadings, Sensors
 
 PARAMETERS = (
     floating('check_rate', 20.0, 'Cause checks per second (also on every depth reading), Hz',
@@ -38,6 +39,9 @@ PARAMETERS = (
     floating('status_rate', 2.0, 'safety/status rate (also on every change), Hz', 0.5, 50.0),
     floating('command_period', 0.5, 'While armed, the current commands are sent at least '
              "this often (the drivers' dead-man), s", 0.05, 2.0),
+    floating('discovery_window', 5.0, 'Wall seconds from start-up in which a sensor whose '
+             'topic has no publisher yet is not judged stale (DDS discovery of a supervisor '
+             'respawned mid-mission), s', 0.0, 60.0, read_only=True),
     floating('water_depth', 10.0, 'Water depth until a mission gives its own, m', 0.5, 12000.0,
              read_only=True),
     floating('max_depth', 9.0, 'Over-depth limit until a mission gives its own, m',
@@ -81,10 +85,13 @@ class SafetyNode(LeanEntities, Node):
         self.forwarded = {}             # publisher -> the last command it forwarded
         self.unmet = []                 # what has not followed the emergency command
         self.sensor_inputs = ros_io.SensorInputs(self, self.sensors, self.check)
+        self.first_readings = FirstReadings(self.sensors, self.values['discovery_window'],
+                                            time.monotonic)
         self.wing_publisher = self.create_publisher(WingCommand, 'wing/command', 10)
         self.ballast_publisher = self.create_publisher(BallastCommand, 'ballast/command', 10)
         self.status_publisher = self.create_publisher(SafetyStatus, 'safety/status', 10)
-        self.event_publisher = self.create_publisher(MissionEvent, 'safety/events', 50)
+        self.event_publisher = self.create_publisher(MissionEvent, 'safety/events',
+                                                     ros_io.EVENTS_QOS)
         self.create_subscription(WingCommand, 'mission/wing_command', self.forward_wing, 10)
         self.create_subscription(BallastCommand, 'mission/ballast_command',
                                  self.forward_ballast, 10)
@@ -215,6 +222,9 @@ class SafetyNode(LeanEntities, Node):
         now = ros_io.seconds(self)
         if not now:
             return      # simulation time that has not begun
+        waiting = self.first_readings.waiting()
+        if waiting:
+            self.first_readings.update(now, self.sensor_inputs.publisher_counts(waiting))
         latched, triggers = self.supervisor.step(now, self.sensors)
         for trigger in triggers:
             self.publish_event('safety_trigger', 'warn', trigger.reason, trigger.cause)

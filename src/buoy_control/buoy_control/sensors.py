@@ -36,15 +36,22 @@ class Sensors:
 
     def __post_init__(self):
         self.heard = dict.fromkeys(SENSORS)
+        self.hearable = dict.fromkeys(SENSORS)   # s: since when each could be heard (None: ?)
         self.velocity = VerticalVelocity()
         self.imu_reading = None      # the latest IMU values, compared exactly
         self.imu_changed = None      # s: when they last differed from the ones before
 
     def age(self, name, now, since=None):
-        """Seconds since ``name`` was last heard; if never, since ``since`` (s), else infinite."""
+        """
+        Seconds since ``name`` was last heard.
+
+        If never: since it could be heard (``hearable``, see :class:`FirstReadings`), else
+        since ``since`` (s), else infinite.
+        """
         heard = self.heard[name]
         if heard is None:
-            return float('inf') if since is None else now - since
+            start = self.hearable[name] if self.hearable[name] is not None else since
+            return float('inf') if start is None else now - start
         return now - heard
 
     def stale(self, now, stale_after, since=None):
@@ -139,6 +146,43 @@ class Sensors:
         self.ballast_fault, self.ballast_at_limit = fault, at_limit
         self.ballast_limits = _range(limits, self.ballast_limits)
         self.heard['ballast'] = now
+
+
+class FirstReadings:
+    """
+    Since when a listener could hear each sensor it has not heard yet (``Sensors.hearable``).
+
+    A listener that starts mid-mission (a respawned supervisor) needs DDS discovery, in wall
+    time, before the drivers' readings reach it; on simulation time at a high speed factor
+    that is many of a sensor's stale limits. So a sensor is hearable from the moment its
+    topic has a publisher; while it has none, and the listener has been up less than
+    ``window`` wall seconds, it is not hearable yet (its age stays 0). A sensor whose
+    publisher never came is hearable from the window's end: it is stale its limit later.
+    """
+
+    def __init__(self, sensors, window, wall_now):
+        self.sensors = sensors
+        self.window = window
+        self.wall_now = wall_now
+        self.started = wall_now()
+        self.matched = set()
+
+    def update(self, now, publishers):
+        """Take ``publishers`` {sensor: publisher count} at ``now`` (s, the listener's clock)."""
+        in_window = self.wall_now() - self.started < self.window
+        for name, count in publishers.items():
+            if self.sensors.heard[name] is not None or name in self.matched:
+                continue
+            if count > 0:
+                self.matched.add(name)
+                self.sensors.hearable[name] = now
+            elif in_window:
+                self.sensors.hearable[name] = now
+
+    def waiting(self):
+        """Names of the sensors still to be heard (their publishers need to be counted)."""
+        return [name for name in SENSORS
+                if self.sensors.heard[name] is None and name not in self.matched]
 
 
 def _range(reported, known):

@@ -12,6 +12,7 @@ safety:
     check_rate: 20.0            # Hz, cause checks (also on every depth reading)
     status_rate: 2.0            # Hz, safety/status (also on every change)
     command_period: 0.5         # s, while armed the commands are sent at least this often
+    discovery_window: 5.0       # wall s from start-up: a sensor with no publisher yet is not stale
     water_depth: 10.0           # m, until a mission gives its own
     max_depth: 9.0              # m, over-depth limit until a mission gives its own
     heartbeat_timeout: 3.0      # s of mission silence before an abort, until a mission's own

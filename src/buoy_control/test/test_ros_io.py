@@ -38,7 +38,8 @@ def test_a_reading_before_simulation_time_begins_is_not_taken():
                 Parameter('use_sim_time', value=sim_time)])
             sensors = Sensors()
             inputs = SensorInputs(node, sensors)
-            callbacks = {s.topic_name.lstrip('/'): s.callback for s in inputs.subscriptions}
+            callbacks = {s.topic_name.lstrip('/'): s.callback
+                         for name, s in inputs.by_sensor.items() if name != 'imu'}
             callbacks['hull/status'](HullStatus(internal_pressure=100000.0))
             callbacks['wing/state'](WingState(angle=1.0, min_angle=-1.5, max_angle=1.5))
             assert (sensors.heard['hull'] is not None) == taken

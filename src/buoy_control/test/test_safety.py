@@ -7,7 +7,7 @@ from buoy_control.safety import (ACTUATOR_FAULT, FROZEN, Heartbeat, HEARTBEAT_LO
                                  HULL_PRESSURE, LEAK, MISSION_OVERTIME, OVER_DEPTH,
                                  PHASE_OVERTIME, SafetyLimits, SafetySupervisor, STALE, STALLED,
                                  STUCK)
-from buoy_control.sensors import Sensors
+from buoy_control.sensors import FirstReadings, Sensors
 import pytest
 
 LIMITS = SafetyLimits(
@@ -418,3 +418,55 @@ def test_a_respawned_supervisor_gives_its_sensors_stale_after_before_it_blames_t
     latched = respawned.supervisor.latched
     assert latched.cause == STALE and latched.reason.startswith('stale: ballast 2.'), latched
     assert latched.reason.endswith(' s > 2 s') and latched.time < 202.5
+
+
+class WallClock:
+    """A wall clock the test moves by hand (FirstReadings' discovery window)."""
+
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_a_respawned_supervisor_judges_a_sensor_from_when_its_publisher_matched():
+    # Respawned at 4x on a loaded machine, the supervisor's subscriptions took longer than
+    # the wing's 3 s of simulation time (0.75 s of wall time) to hear the wing driver, and it
+    # latched "stale: wing 3.1 s > 3 s" on a healthy buoy (scenario safety_killed).
+    world, wall = World(), WallClock()
+    world.depth_of_time = lambda t: 3.0
+    readings = FirstReadings(world.sensors, window=5.0, wall_now=wall)
+    world.silent = {'wing'}                    # the wing driver not discovered yet
+    for step in range(30):                     # 3 s of simulation time in 1.5 s of wall time
+        now = 100.0 + 0.1 * step
+        wall.now = 0.05 * step
+        readings.update(now, {name: 0 if name == 'wing' else 1 for name in readings.waiting()})
+        world.run(now, now)
+    assert world.supervisor.armed and world.supervisor.latched is None
+    # Discovered at 103 s: the wing is judged from then, like a sensor heard then.
+    readings.update(103.0, {'wing': 1})
+    assert readings.waiting() == []
+    world.run(103.0, 103.9)
+    assert world.supervisor.latched is None
+    world.run(104.0, 104.5)
+    latched = world.supervisor.latched
+    assert latched.cause == STALE and latched.reason.startswith('stale: wing 1.'), latched
+
+
+def test_a_sensor_whose_publisher_never_comes_is_stale_after_the_discovery_window():
+    world, wall = World(), WallClock()
+    world.depth_of_time = lambda t: 3.0
+    readings = FirstReadings(world.sensors, window=2.0, wall_now=wall)
+    world.silent = {'ballast'}
+    for step in range(60):
+        now = 100.0 + 0.1 * step
+        wall.now = 0.1 * step                  # the window ends at 102 s
+        readings.update(now, dict.fromkeys(readings.waiting(), 0))
+        world.run(now, now)
+        if now < 103.9:
+            assert world.supervisor.latched is None, (now, world.supervisor.latched)
+    latched = world.supervisor.latched
+    assert latched.cause == STALE and latched.reason.startswith('stale: ballast 2.'), latched
+    assert 104.0 <= latched.time < 104.3
+    assert readings.waiting() == ['ballast']

@@ -6,7 +6,7 @@ disarms when the mission completes, keeps its limits read-only and its rates liv
 a reset while the mission still flies, names an emergency that the pump does not follow,
 and sends its emergency in the range the tank and the servo report.
 """
-from buoy_control.ros_io import PLAN_QOS
+from buoy_control.ros_io import EVENTS_QOS, PLAN_QOS
 from buoy_msgs.msg import (BallastCommand, BallastState, Depth, HullStatus, MissionEvent,
                            MissionState, SafetyStatus, WingCommand, WingState)
 from buoy_msgs.srv import AbortMission
@@ -156,3 +156,21 @@ def test_the_emergency_goes_to_the_tanks_and_servos_reported_range(
     assert wait_until(lambda: (call_service(ros_node, reset, Trigger.Request()) or
                                Trigger.Response()).success, timeout=20, spin=ros_node)
     assert safety.poll() is None, processes.output(safety)
+
+
+def test_an_event_published_before_a_subscriber_matched_still_reaches_it(
+        processes, python, ros_node, wait_until, call_service):
+    # A supervisor respawned mid-mission latched and published its abort before the
+    # recorder had matched its new publisher: the event was not in the bag. The recorder
+    # subscribes with the durability its publishers offer, as a late subscriber does here.
+    safety = processes.start([python, '-c', NODE], name='safety')
+    statuses = []
+    ros_node.create_subscription(SafetyStatus, 'safety/status', statuses.append, 10)
+    assert wait_until(lambda: statuses, timeout=30, spin=ros_node), processes.output(safety)
+    reply = call_service(ros_node, ros_node.create_client(AbortMission, 'safety/abort'),
+                         AbortMission.Request(reason='before the recorder'))
+    assert reply.success, reply.message
+    late = []
+    ros_node.create_subscription(MissionEvent, 'safety/events', late.append, EVENTS_QOS)
+    assert wait_until(lambda: any(e.cause == 'commanded' for e in late), timeout=20,
+                      spin=ros_node), [(e.kind, e.cause, e.message) for e in late]

@@ -30,17 +30,24 @@ def clip(value: float, low: float, high: float) -> float:
     return min(high, max(low, value))
 
 
+UNKNOWN_NODE_NAME = '_NODE_NAME_UNKNOWN_'    # rmw's name of a node not yet discovered
+UNDISCOVERED = '<not yet discovered>'
+
+
 def foreign_publishers(publisher_nodes, supervisor: str) -> list:
     """
     Return the sorted node names in ``publisher_nodes`` other than ``supervisor``.
 
     An empty ``publisher_nodes`` (no publisher known on the topic, so no way to say who
-    sent the command) gives ``['<unknown>']``.
+    sent the command) gives ``['<unknown>']``. A publisher whose node DDS has not named yet
+    (rclpy's ``_NODE_NAME_UNKNOWN_``, as a just-respawned supervisor is for a moment) is
+    ``'<not yet discovered>'``: it may be the supervisor, but that cannot be known yet.
     """
     names = list(publisher_nodes)
     if not names:
         return ['<unknown>']
-    return sorted({name for name in names if name != supervisor})
+    return sorted({UNDISCOVERED if name == UNKNOWN_NODE_NAME else name
+                   for name in names if name != supervisor})
 
 
 class DeadMan:

@@ -24,6 +24,8 @@ def test_foreign_publishers_are_the_other_nodes_and_an_unknown_sender_is_one():
     assert foreign_publishers(['safety', 'teleop', 'mission', 'teleop'], 'safety') == \
         ['mission', 'teleop']
     assert foreign_publishers([], 'safety') == ['<unknown>']
+    # A respawned supervisor's publisher, matched before its node's name was discovered.
+    assert foreign_publishers(['_NODE_NAME_UNKNOWN_'], 'safety') == ['<not yet discovered>']
 
 
 def test_the_dead_man_trips_after_the_timeout_of_silence_while_armed():

@@ -89,6 +89,11 @@ class PolledSubscription:
                 taken.append(pair[0])
         return taken
 
+    def get_publisher_count(self) -> int:
+        """Return how many publishers of the topic this subscription has matched."""
+        with self._handle:
+            return self._handle.get_publisher_count()
+
     def destroy(self) -> None:
         """Leave the DDS graph."""
         self._handle.destroy_when_not_in_use()

@@ -64,8 +64,10 @@ def test_a_polled_subscription_is_never_dispatched_and_takes_what_arrived(contex
     try:
         # A type nothing else here has used: its type support is loaded by the subscription.
         polled = PolledSubscription(node, Int64, 'polled_test', depth=5)
+        assert polled.get_publisher_count() == 0
         publisher = node.create_publisher(Int64, 'polled_test', 10)
         assert wait_until(lambda: publisher.get_subscription_count() == 1, timeout=10)
+        assert wait_until(lambda: polled.get_publisher_count() == 1, timeout=10)
         for number in range(8):
             publisher.publish(Int64(data=number))
         executor.spin_once(timeout_sec=0.1)          # nothing for the executor to run
