@@ -3,9 +3,10 @@ Closed loop: a depth frame's last byte on the depth pty to the ballast command o
 
 Measured path (named in every report): the depth_driver and ballast_driver executables,
 each on a real pty; between them a minimal commander process (in this file, standing in for
-the mission node) that turns every ``depth`` reading into a ``mission/ballast_command`` (a
-straight line of depth), and the safety node (buoy_control), which owns ``ballast/command``
-and forwards the mission's commands while no abort is latched: the path every mission
+the mission node, on the stack's executor as the mission node is) that turns every
+``depth`` reading into a ``mission/ballast_command`` (a straight line of depth), and the
+safety node (buoy_control), which owns ``ballast/command`` and forwards the mission's
+commands while no abort is latched: the path every mission
 command takes in the graph. The abort path itself (a triggering reading to the emergency
 command) needs an armed supervisor, that is a running mission and every sensor fresh, so
 it is not measured here. The emulated Keller transmitter and pump controller (buoy_sim's
@@ -54,15 +55,22 @@ COMMANDER = r"""
 import sys, time, rclpy
 from rclpy.executors import ExternalShutdownException
 from buoy_msgs.msg import BallastCommand, Depth
+from buoy_runtime.entities import LeanEntities
+from buoy_runtime.node import make_executor
+from rclpy.node import Node
 mode, gain, setpoint, period, count = sys.argv[1], *map(float, sys.argv[2:6])
 rclpy.init()
-node = rclpy.create_node('bench_' + mode)
+LeanNode = type('LeanNode', (LeanEntities, Node), {})   # as the mission node's entities
+node = LeanNode('bench_' + mode)
 try:
-    if mode == 'commander':
+    if mode == 'commander':           # on the stack's executor, as the mission node spins
         command = node.create_publisher(BallastCommand, 'mission/ballast_command', 10)
         node.create_subscription(Depth, 'depth', lambda reading: command.publish(
             BallastCommand(target_volume=gain * (reading.depth - setpoint))), 10)
-        rclpy.spin(node)
+        executor = make_executor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     else:                                   # hop: Depth messages stamped with monotonic time
         hop = node.create_publisher(Depth, 'bench/hop', 10)
         while hop.get_subscription_count() == 0:
