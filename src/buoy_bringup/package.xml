@@ -14,6 +14,10 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_aggregator</exec_depend>  <!-- started by launch/graph.launch.py -->
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <!-- optional at run time: without it the frames node publishes no /tf_static (the PyPI
+       wheels lack it; rosdep installs it on a system Jazzy) -->
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>buoy_msgs</exec_depend>
   <exec_depend>buoy_runtime</exec_depend>
   <exec_depend>buoy_sim</exec_depend>

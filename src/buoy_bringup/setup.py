@@ -35,6 +35,7 @@ setup(
             'up = buoy_bringup.launcher:main',
             'scenarios = buoy_bringup.scenario_runner:main',
             'chaos = buoy_bringup.chaos_runner:main',
+            'frames = buoy_bringup.frames_node:main',
         ],
     },
 )

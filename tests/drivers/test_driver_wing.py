@@ -1,6 +1,8 @@
 """
 wing_driver against the Dynamixel emulator on a real pty: commands, clipping, overload.
 
+And the angle on joint_states.
+
 One smoke test runs the executable over DDS; the others run the driver node in the test
 process and hand it commands by calling its subscription callback.
 """
@@ -10,6 +12,7 @@ from buoy_drivers.diagnostics import ERROR, OK, WARN
 from buoy_drivers.wing_driver import WingDriver
 from buoy_msgs.msg import WingCommand, WingState
 import pytest
+from sensor_msgs.msg import JointState
 
 LIMITS = {'min_angle': math.radians(-90.0), 'max_angle': math.radians(90.0)}
 
@@ -115,3 +118,40 @@ def test_overload_is_an_error_and_the_next_command_recovers(wing_setup, spin, wa
     node, device, _, state, status = wing_setup
     assert spin(lambda: len(state) > 0)
     overload_recovers(device, status, state, node.on_command, spin, wait_level)
+
+
+def stamp_ns(message):
+    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+
+
+def test_joint_states_carry_each_states_angle_velocity_and_stamp(servo, local_driver, listen,
+                                                                 spin):
+    device, _ = servo
+    state, joints = listen(WingState, 'wing/state'), listen(JointState, 'joint_states')
+    node, _ = local_driver(WingDriver, state, joints, port=device.link_path, rate_hz=50.0,
+                           timeout=0.5, **LIMITS)
+    target = math.radians(-40.0)
+    node.on_command(command(target, max_rate=2.0))
+    assert spin(lambda: state.last and not state.last.moving
+                and abs(state.last.angle - target) < 0.01, timeout=4.0)
+    assert spin(lambda: len(joints) >= len(state))
+    by_stamp = {stamp_ns(joint): joint for joint in joints.messages}
+    assert len(by_stamp) == len(joints), 'one joint state per reading, each its own stamp'
+    moving = [wing for wing in state.messages if abs(wing.velocity) > 0.5]
+    assert moving, 'the wing moved at about 2 rad/s'
+    for wing in state.messages:
+        joint = by_stamp[stamp_ns(wing)]
+        assert list(joint.name) == ['wing_joint']
+        assert list(joint.position) == [wing.angle]
+        assert list(joint.velocity) == [wing.velocity]
+        assert list(joint.effort) == [] and joint.header.frame_id == ''
+    assert joints.last.position[0] == pytest.approx(target, abs=0.01)
+
+
+def test_no_joint_states_when_turned_off(servo, local_driver, listen, spin, ros_node):
+    device, _ = servo
+    state = listen(WingState, 'wing/state')
+    node, _ = local_driver(WingDriver, state, port=device.link_path, rate_hz=50.0,
+                           publish_joint_state=False, **LIMITS)
+    assert spin(lambda: len(state) >= 3)
+    assert ros_node.count_publishers('/joint_states') == 0

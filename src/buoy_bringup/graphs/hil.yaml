@@ -63,6 +63,10 @@ nodes:
     respawn: true
     parameters:
       - $(find-pkg-share buoy_control)/config/control.yaml
+  - name: frames
+    package: buoy_bringup
+    executable: frames
+    respawn: true               # /tf_static is transient local: it lives with this node
   - name: recorder
     package: buoy_log
     executable: recorder

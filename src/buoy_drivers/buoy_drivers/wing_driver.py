@@ -12,12 +12,16 @@ Servo angle = alpha_w + ``angle_offset``. A hardware error (e.g. overload) is an
 /diagnostics and shows in ``wing/state``; the servo latches it with the torque off. With
 ``recover_on_command`` the next accepted command reboots the servo, re-enables the torque
 and then moves; without it the wing stays limp until an operator reboots the servo.
+With ``publish_joint_state`` (the default) each state also goes out as sensor_msgs/JointState
+on ``joint_states``: joint ``wing_joint`` (base_link -> wing_link, about y), position alpha_w
+(rad), velocity (rad/s), the reading's stamp; one message built once and refilled.
 """
 import math
 import time
 
 from buoy_msgs.msg import WingCommand, WingState
 from buoy_runtime.parameters import flag, floating, integer, require
+from sensor_msgs.msg import JointState
 
 from . import diagnostics, driver_base
 from .actuator_driver import ActuatorDriver
@@ -34,6 +38,7 @@ HARDWARE_ERROR_NAMES = ((dxl.HW_ERROR_INPUT_VOLTAGE, 'input voltage'),
                         (dxl.HW_ERROR_ELECTRICAL_SHOCK, 'electrical shock'),
                         (dxl.HW_ERROR_OVERLOAD, 'overload'))
 MAX_PROFILE_VELOCITY = 32767
+WING_JOINT = 'wing_joint'        # the joint of joint_states: base_link -> wing_link, about y
 
 
 def hardware_error_text(bits: int) -> str:
@@ -67,6 +72,8 @@ class WingDriver(ActuatorDriver):
                  0.01, 6.0),
         flag('recover_on_command', True, 'Reboot the servo to clear a latched hardware error '
              'when the next command arrives'),
+        flag('publish_joint_state', True, 'Also publish each state on joint_states '
+             f'(sensor_msgs/JointState, joint {WING_JOINT})'),
     )
 
     def read_device_parameters(self) -> None:
@@ -79,6 +86,7 @@ class WingDriver(ActuatorDriver):
         self.angle_offset = value('angle_offset').value
         self.default_rate = value('default_rate').value
         self.recover_on_command = value('recover_on_command').value
+        self.publish_joint_state = value('publish_joint_state').value
         require(self.min_angle < self.max_angle, 'min_angle',
                 f"({self.min_angle}) must be below 'max_angle' ({self.max_angle})")
 
@@ -87,10 +95,17 @@ class WingDriver(ActuatorDriver):
         return dxl.DynamixelParser(read_block=(BLOCK_START, BLOCK_LENGTH))
 
     def create_interfaces(self) -> list:
-        """wing/state and wing/command."""
+        """wing/state, wing/command and (``publish_joint_state``) joint_states."""
         self.hardware_error = 0
         self.state_publisher = self.create_lifecycle_publisher(WingState, 'wing/state', 10)
-        return [self.state_publisher] + self.create_guard_interfaces()
+        interfaces = [self.state_publisher] + self.create_guard_interfaces()
+        self.joint_publisher = None
+        if self.publish_joint_state:
+            # Built once, refilled for each reading (on the I/O thread only).
+            self.joint_state = JointState(name=[WING_JOINT], position=[0.0], velocity=[0.0])
+            self.joint_publisher = self.create_lifecycle_publisher(JointState, 'joint_states', 10)
+            interfaces.append(self.joint_publisher)
+        return interfaces
 
     # --- servo requests (I/O thread) ---------------------------------------------------
     def _request(self, packet, kind: str) -> None:
@@ -187,6 +202,11 @@ class WingDriver(ActuatorDriver):
         state.hardware_error = self.hardware_error
         state.min_angle, state.max_angle = self.min_angle, self.max_angle
         self.state_publisher.publish(state)
+        if self.joint_publisher is not None:
+            joint = self.joint_state
+            joint.header.stamp = stamp
+            joint.position[0], joint.velocity[0] = state.angle, state.velocity
+            self.joint_publisher.publish(joint)
 
     def extra_diagnostics(self) -> list:
         """Return the servo's hardware errors, named."""

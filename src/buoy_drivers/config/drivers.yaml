@@ -72,6 +72,7 @@ wing_driver:
     angle_offset: 0.0                # rad, servo shaft angle at alpha_w = 0
     default_rate: 1.0                # rad/s when a command has max_rate 0
     recover_on_command: true
+    publish_joint_state: true        # also joint_states (sensor_msgs/JointState, wing_joint)
     deadman_timeout: 5.0             # s without a command while the supervisor is armed: safe state
     supervisor_node: safety          # the only node whose commands execute while it is armed
 

@@ -1,11 +1,12 @@
 """
-The buoy's coordinate frames as transforms (no ROS): what the plant publishes on /tf.
+The buoy's moving frames as transforms (no ROS): what the plant publishes on /tf.
 
 REP 105 ``odom`` is ENU-like with x along the model's X and z up (z = -Z); ``base_link`` is
 the body, FLU, at the sphere's geometric centre. In the vertical plane every rotation is
 about the body's y axis (left), where a positive angle is nose-down: the model's pitch
 theta, and the wing angle alpha_w (positive leading edge down) of ``wing_link`` about the
-wing axis, which passes through the centre. The sensor frames are fixed in ``base_link``.
+wing axis, which passes through the centre. The sensor frames fixed in ``base_link`` are
+the vehicle's mechanical description (buoy_bringup ``config/frames.yaml``, the frames node).
 """
 from dataclasses import dataclass
 import math
@@ -13,7 +14,6 @@ import math
 ODOM_FRAME = 'odom'
 BODY_FRAME = 'base_link'
 WING_FRAME = 'wing_link'
-PRESSURE_FRAME = 'pressure_link'
 
 
 @dataclass(frozen=True)
@@ -40,23 +40,3 @@ def body_in_odom(state) -> Transform:
 def wing_in_body(wing_angle: float) -> Transform:
     """``base_link`` -> ``wing_link``: the wing turned by alpha_w (rad) about the wing axis."""
     return Transform(BODY_FRAME, WING_FRAME, (0.0, 0.0, 0.0), rotation_about_y(wing_angle))
-
-
-def sensor_mounts(pressure_port, mounts) -> list:
-    """
-    Return the static frames: ``pressure_link`` at the port, each ``{frame: (x, y, z)}`` in FLU.
-
-    ``pressure_port`` is (x forward, z down) in the model's body frame (the plant's
-    ``sensors.pressure_port_x/z``), so its FLU position is (x, 0, -z). Every frame is
-    aligned with ``base_link``. A position that is not three finite numbers is a ValueError
-    naming the frame.
-    """
-    port_x, port_z = pressure_port
-    frames = [Transform(BODY_FRAME, PRESSURE_FRAME, (float(port_x), 0.0, -float(port_z)))]
-    for frame, position in mounts.items():
-        position = tuple(position)
-        if len(position) != 3 or not all(math.isfinite(value) for value in position):
-            raise ValueError(f'the position of {frame} must be three finite numbers x, y, z (m), '
-                             f'got {list(position)}')
-        frames.append(Transform(BODY_FRAME, frame, tuple(float(value) for value in position)))
-    return frames

@@ -8,7 +8,8 @@ A thin node around :class:`buoy_sim.plant_source.PlantLoop`: the plant steps at 
 volume; in hardware in the loop (``hil`` true) it flies what the real wing and ballast
 drivers report on ``wing/state`` and ``ballast/state``, and only the sensors are emulated.
 Publishes the ground truth as ``plant/state`` (buoy_msgs/PlantState), ``plant/odometry``
-(nav_msgs/Odometry) and, where tf2_msgs is installed, /tf and /tf_static; the loop's health
+(nav_msgs/Odometry) and, where tf2_msgs is installed, /tf (the static frames are the frames
+node's, buoy_bringup); the loop's health
 on /diagnostics; offers ``inject_fault`` (device ``plant``: the buoy's own faults, see
 PlantSource) and ``reset`` (std_srvs/Trigger).
 """
@@ -23,7 +24,6 @@ from buoy_runtime.parameters import declare, flag, floating, floating_list, text
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.qos import DurabilityPolicy, QoSProfile
 from rosgraph_msgs.msg import Clock as ClockMessage
 from std_srvs.srv import Trigger
 
@@ -40,7 +40,6 @@ except ImportError:          # the PyPI wheels have no tf2_msgs: no /tf (see the
 
 SENSORS = ('depth', 'imu', 'hull')       # what hardware in the loop still emulates
 SLOW_FACTOR = 0.95           # below this share of the requested speed the status is WARN
-MOUNTS = ('imu_link', 'hull_link', 'ballast_link')
 
 # All read-only (the loop is built once); config/plant.yaml lists the same defaults.
 NODE_PARAMETERS = (
@@ -61,12 +60,6 @@ NODE_PARAMETERS = (
          'actuators', read_only=True),
     floating('initial_depth', 0.175, 'Depth of the hull centre at start and on reset, m '
              '(0.175: the hull just submerged)', 0.0, 11000.0, read_only=True),
-    floating_list('imu_link_xyz', [0.0, 0.0, 0.05], 'IMU position in base_link (FLU), m',
-                  read_only=True),
-    floating_list('hull_link_xyz', [0.0, 0.0, 0.10],
-                  'Hull-status board position in base_link (FLU), m', read_only=True),
-    floating_list('ballast_link_xyz', [0.0, 0.0, -0.05],
-                  'Ballast tank position in base_link (FLU), m', read_only=True),
 )
 STATE_FIELDS = ('x', 'z', 'theta', 'u', 'w', 'q', 'wing_angle', 'ballast_volume',
                 'net_buoyancy_mass', 'angle_of_attack', 'lift', 'drag', 'force_x', 'force_z',
@@ -159,9 +152,6 @@ class PlantNode(RackNode):
             raise ValueError(f'publish_rate {publish_rate:g} Hz exceeds step_rate '
                              f'{step_rate:g} Hz')
         self.initial_state = [0.0, initial_depth, 0.0, 0.0, 0.0, 0.0]
-        self.mounts = frames.sensor_mounts(
-            (params['sensors.pressure_port_x'], params['sensors.pressure_port_z']),
-            {frame: value[f'{frame}_xyz'] for frame in MOUNTS})
         self.publish_every = max(1, round(step_rate / publish_rate))
         self.clock_every = clock_every(self.speed, step_rate, value['clock_rate'],
                                        value['clock_period'])
@@ -184,7 +174,6 @@ class PlantNode(RackNode):
         self.loop = PlantLoop(self.source, actuators, step_rate, clock=clock,
                               max_lag=value['max_lag'], on_step=self.on_step)
         self.create_service(Trigger, 'reset', self.on_reset)
-        self.publish_static_frames()
         # Health is about the machine keeping up: every wall second, stamped on simulation time.
         self._window = (time.monotonic(), 0.0, 0)     # (wall s, sim s, missed steps) last report
         self._reported_error = False
@@ -197,7 +186,7 @@ class PlantNode(RackNode):
         self.get_logger().info(
             f'plant stepping at {step_rate:g} Hz of simulation time, {self.speed:g}x real time, '
             f'{mode}, from depth {initial_depth:g} m'
-            + ('' if TFMessage else '; tf2_msgs not installed: no /tf, /tf_static'))
+            + ('' if TFMessage else '; tf2_msgs not installed: no /tf'))
 
     def declare_model_parameters(self):
         """Declare every model parameter (defaults: config/plant.yaml); validate them together."""
@@ -229,16 +218,6 @@ class PlantNode(RackNode):
                 transform_message(frames.wing_in_body(state.wing_angle), stamp)]))
 
     # --- ROS callbacks -------------------------------------------------------------------
-    def publish_static_frames(self) -> None:
-        """Publish the sensor frames once on /tf_static (transient local), with tf2_msgs."""
-        if TFMessage is None:
-            return
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.static_tf_publisher = self.create_publisher(TFMessage, '/tf_static', latched)
-        stamp = stamp_of(0.0)
-        self.static_tf_publisher.publish(TFMessage(
-            transforms=[transform_message(mount, stamp) for mount in self.mounts]))
-
     def on_reset(self, request, response):
         """Serve ``reset``: the body back at rest at ``initial_depth``; time goes on."""
         self.source.reset(self.initial_state)

@@ -15,8 +15,5 @@ plant:
     initial_depth: 0.175        # m, depth of the hull centre at start and on reset
     device_dir: runs/devices    # directory of the emulated devices' pty links
     seed: 0                     # seed of the emulators' noise
-    imu_link_xyz: [0.0, 0.0, 0.05]      # m, IMU in base_link (FLU)
-    hull_link_xyz: [0.0, 0.0, 0.10]     # m, hull-status board in base_link
-    ballast_link_xyz: [0.0, 0.0, -0.05]  # m, ballast tank in base_link
     # The dynamics model's sections (vehicle, wing, hydrodynamics, environment, actuators,
     # sensors) default to buoy_model/config/model.yaml; name here only the keys to change.

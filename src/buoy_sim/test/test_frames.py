@@ -2,7 +2,7 @@
 import math
 
 from buoy_model import Plant
-from buoy_sim.frames import body_in_odom, rotation_about_y, sensor_mounts, wing_in_body
+from buoy_sim.frames import body_in_odom, rotation_about_y, wing_in_body
 import pytest
 
 
@@ -34,18 +34,3 @@ def test_the_wing_turns_leading_edge_down_for_a_positive_alpha_w():
     chord = rotate(wing.rotation, (1.0, 0.0, 0.0))
     assert chord[2] < 0.0 and chord[0] == pytest.approx(math.cos(math.radians(30.0)))
     assert rotation_about_y(0.0) == (0.0, 0.0, 0.0, 1.0)
-
-
-def test_sensor_mounts_put_the_pressure_port_below_the_centre_and_check_positions():
-    frames = sensor_mounts((0.0, 0.175),
-                           {'imu_link': [0.0, 0.0, 0.05], 'hull_link': (0.01, 0.0, 0.1)})
-    by_child = {frame.child: frame for frame in frames}
-    assert set(by_child) == {'pressure_link', 'imu_link', 'hull_link'}
-    assert by_child['pressure_link'].translation == (0.0, 0.0, -0.175)   # model z down -> FLU z up
-    assert by_child['hull_link'].translation == (0.01, 0.0, 0.1)
-    assert all(frame.parent == 'base_link' and frame.rotation == (0.0, 0.0, 0.0, 1.0)
-               for frame in frames)
-    with pytest.raises(ValueError, match='imu_link'):
-        sensor_mounts((0.0, 0.175), {'imu_link': [0.0, 0.0]})
-    with pytest.raises(ValueError, match='ballast_link'):
-        sensor_mounts((0.0, 0.175), {'ballast_link': [0.0, math.nan, 0.0]})
