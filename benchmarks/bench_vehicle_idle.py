@@ -1,8 +1,8 @@
 """
 CPU of the ``vehicle`` graph at rest: what the buoy's own computer spends doing nothing.
 
-The installed ``vehicle`` graph (five drivers, safety, mission, recorder; wall-clock time, no
-plant) runs against the five devices emulated in a separate process (``device_emulators``,
+The installed ``vehicle`` graph (five drivers, safety, mission, frames, recorder; wall-clock
+time, no plant) runs against the five devices emulated in a separate process (``device_emulators``,
 whose ptys stand in for /dev/buoy/*, through the graph's BUOY_<DEVICE>_PORT variables). No
 mission runs. Once every driver reports OK and after a settling time, the CPU each node uses
 over WINDOW wall seconds is read from /proc. The emulators' own CPU is not counted: on the

@@ -25,6 +25,7 @@ DRIVER_TOPICS = (
     '/hull/humidity',
     '/hull/status',
     '/wing/state',
+    '/joint_states',
     '/ballast/state',
     '/diagnostics',
     '/plant/state',
@@ -51,6 +52,8 @@ def test_sim_graph_runs_commands_reach_the_devices_and_everything_is_recorded(
         levels,
         processes.output(up)[-3000:],
     )
+    assert wait_until(lambda: 'frames' in ros_node.get_node_names(), timeout=15,
+                      spin=ros_node), processes.output(up)[-3000:]
 
     wing_states = []
     ros_node.create_subscription(WingState, 'wing/state', wing_states.append, 10)

@@ -3,7 +3,8 @@ description: >
   ports (udev names /dev/buoy/wing and /dev/buoy/ballast, or BUOY_WING_PORT and
   BUOY_BALLAST_PORT) with their drivers; the plant flies the angle and volume those drivers
   report and emulates the depth transmitter, IMU and hull board on pseudo-terminals for
-  their drivers; the recorder. Real time (speed 1), on the plant's /clock.
+  their drivers; the frames node; the recorder. Real time (speed 1), on the plant's
+  /clock.
 grace_period: 5.0
 use_sim_time: true
 nodes:

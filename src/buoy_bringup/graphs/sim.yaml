@@ -3,8 +3,8 @@ description: >
   /clock at the speed factor of config/sim.yaml, flying the emulated servo's and pump's
   actual positions and feeding the emulated sensors on pseudo-terminals), the five drivers
   talking to those devices exactly as they talk to the real ones, the mission node and the
-  safety supervisor in front of the drivers, and the recorder writing every topic to a bag
-  stamped on simulation time.
+  safety supervisor in front of the drivers, the frames node (the vehicle's static frames
+  on /tf_static), and the recorder writing every topic to a bag stamped on simulation time.
 grace_period: 5.0
 use_sim_time: true
 nodes:

@@ -1,7 +1,8 @@
 description: >
   The buoy on the vehicle: the five drivers on the real serial ports (udev names
   /dev/buoy/<device>, or BUOY_<DEVICE>_PORT), the mission node, the safety supervisor in
-  front of the drivers, and the recorder writing every topic to a bag; with
+  front of the drivers, the frames node (the vehicle's static frames on /tf_static), and
+  the recorder writing every topic to a bag; with
   BUOY_FOXGLOVE=true also the Foxglove bridge (the topics live on ws://127.0.0.1:8765).
   Wall-clock time: there is no plant and no /clock.
 grace_period: 5.0
