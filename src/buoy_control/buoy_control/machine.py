@@ -249,7 +249,9 @@ class MissionMachine:
         return self.mission.segments[self.segment_index]
 
     def _volume(self, net_buoyancy):
-        return self.mission.buoyancy_volume(net_buoyancy)
+        """Ballast volume (m^3) for a net buoyancy (kg, + heavy) about the trim, in the tank."""
+        low, high = self.mission.vehicle.ballast_range
+        return min(max(self._trim + self.mission.buoyancy_volume(net_buoyancy), low), high)
 
     def _velocity(self, now):
         return self.sensors.velocity.value(now)
@@ -425,19 +427,19 @@ class MissionMachine:
 
     def guard_park_depth_reached(self, now):
         """Hold at the park depth (m) less the pump lead."""
-        return self._reached_going_down(now, self._park_target, 0.0)
+        return self._reached_going_down(now, self._park_target, self._volume(0.0))
 
     def guard_risen_in_profile(self, now):
         """Hold, in an Argo profile, once risen to the recovery depth."""
         if self.segment.kind != 'argo_profile':
             return ''
-        return self._reached_going_up(now, self._recovery_target, 0.0)
+        return self._reached_going_up(now, self._recovery_target, self._volume(0.0))
 
     def guard_risen_in_hold(self, now):
         """Hold, in a depth hold, once risen to the recovery depth."""
         if self.segment.kind != 'hold':
             return ''
-        return self._reached_going_up(now, self._recovery_target, 0.0)
+        return self._reached_going_up(now, self._recovery_target, self._volume(0.0))
 
     def guard_park_time_done(self, now):
         """Hold once parked for park_time, s."""
@@ -450,7 +452,7 @@ class MissionMachine:
         """Hold at the profile depth (m) less the pump lead."""
         lift = self.plan.ascent_buoyancy[self.segment_index]
         return self._reached_going_down(now, self.segment.values.profile_depth,
-                                        -self._volume(lift))
+                                        self._volume(-lift))
 
     def guard_surface_reached(self, now):
         """Hold when the depth is at most surface_depth, m."""
@@ -477,7 +479,7 @@ class MissionMachine:
     def guard_band_bottom_reached(self, now):
         """Hold at the bottom of the glide band (m) less the pump lead."""
         v = self.segment.values
-        return self._reached_going_down(now, v.bottom, -self._volume(v.climb_buoyancy),
+        return self._reached_going_down(now, v.bottom, self._volume(-v.climb_buoyancy),
                                         GLIDE_LEAD_FACTOR)
 
     def guard_band_top_reached_last_yo(self, now):
@@ -562,7 +564,7 @@ class MissionMachine:
                                    self._volume(self.segment.values.descent_buoyancy))
         elif phase == Phase.ASCENT:
             lift = self.plan.ascent_buoyancy[self.segment_index]
-            self.command = Command(vehicle.argo_wing_angle, -self._volume(lift))
+            self.command = Command(vehicle.argo_wing_angle, self._volume(-lift))
         elif phase == Phase.SURFACE:
             if self.segment.kind == 'argo_profile':
                 self.cycle += 1
@@ -573,20 +575,20 @@ class MissionMachine:
             self.command = Command(v.wing_angle, self._volume(v.dive_buoyancy))
         elif phase == Phase.GLIDE_CLIMB:
             v = self.segment.values
-            self.command = Command(-v.wing_angle, -self._volume(v.climb_buoyancy))
+            self.command = Command(-v.wing_angle, self._volume(-v.climb_buoyancy))
         elif phase == Phase.INFLECT:
             v = self.segment.values
             self._inflect_from = source
             if source == Phase.GLIDE_CLIMB:
                 self._yo_start = now
-            volume = (-self._volume(v.climb_buoyancy) if source == Phase.GLIDE_DIVE
+            volume = (self._volume(-v.climb_buoyancy) if source == Phase.GLIDE_DIVE
                       else self._volume(v.dive_buoyancy))
             self.command = Command(self.command.wing_angle, volume)
         elif phase == Phase.RECOVERY:
             self._recovery_from = source
             self._recovery_target = self._depth() - self.mission.limits.grounded_rise
             lift = min(0.1, self.mission.max_ascent_buoyancy)
-            self.command = Command(vehicle.argo_wing_angle, -self._volume(lift))
+            self.command = Command(vehicle.argo_wing_angle, self._volume(-lift))
         elif phase in (Phase.ABORT, Phase.COMPLETE):
             self._abort_request = None
             # No mission (a respawned node): the supervisor alone commands the ascent.
@@ -607,9 +609,7 @@ class MissionMachine:
             target = (self._recovery_target if self._recovery_from == Phase.HOLD
                       else v.depth)
             band = v.dead_band
-            transit = self._volume(v.transit_buoyancy)
-            reach = (max(vehicle.ballast_range[0], -transit),
-                     min(vehicle.ballast_range[1], transit))
+            reach = (self._volume(-v.transit_buoyancy), self._volume(v.transit_buoyancy))
         self._recovery_from = None
         self._park_target = target
         self._hold_reached = None

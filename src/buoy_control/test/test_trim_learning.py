@@ -124,3 +124,33 @@ def test_the_holds_start_from_the_trim_of_the_model_the_mission_plans_with(examp
     machine.start(mission, plan)
     machine.step(0.0)
     assert machine.phase == Phase.SELF_TEST and machine.trim == pytest.approx(MIS_TRIM)
+
+
+def test_transits_ballast_about_the_trim_the_holds_learnt(make_mission, feeder):
+    """Descents, profiles and ascents command their buoyancy about the trim, not about zero."""
+    from buoy_control.machine import MissionMachine
+    from buoy_control.phases import Phase
+    mission, plan = make_mission(
+        '  - argo_profile: {park_depth: 3.0, park_time: 60, profile_depth: 6.0}\n')
+    plan.trim = MIS_TRIM
+    machine = MissionMachine()
+    feed = feeder(machine)
+    assert machine.start(mission, plan) == ''
+    values = mission.segments[0].values
+    density = mission.vehicle.water_density
+    feed.run(0.0, 2.0, lambda t: 0.4)
+    assert machine.phase == Phase.DESCENT
+    assert machine.command.ballast_volume == pytest.approx(
+        MIS_TRIM + values.descent_buoyancy / density, abs=1e-12)
+    feed.run(2.1, 3.0, lambda t: 3.0)
+    assert machine.phase == Phase.PARK
+    feed.run(3.1, 64.0, lambda t: 3.2)         # 0.2 m deep: the hold learns a lighter trim
+    assert machine.phase == Phase.PROFILE_DESCENT
+    learnt = machine.trim
+    assert learnt < MIS_TRIM - 10e-6
+    assert machine.command.ballast_volume == pytest.approx(
+        learnt + values.descent_buoyancy / density, abs=1e-12)
+    feed.run(64.1, 65.0, lambda t: 6.0)
+    assert machine.phase == Phase.ASCENT
+    assert machine.command.ballast_volume == pytest.approx(
+        learnt - plan.ascent_buoyancy[0] / density, abs=1e-12)
