@@ -2,10 +2,10 @@
 """
 ``./buoy identify`` on a demo-length bag: reading the bag and fitting the model.
 
-A simulated trial (buoy_identify.trial: the demo mission flown in-process on a plant 20 mL
-mis-trimmed with 30 % more drag, the sensors' noise and rates) is written as a bag once; the
-figures are the wall time of reading its signals and of the whole identification, each beside
-one simulation of the record's segments with the plant's RK4 (the unit the fit is made of),
+A simulated trial (buoy_identify.validation.fly_trial: the demo mission flown on the campaign
+engine on a plant 20 mL mis-trimmed with 30 % more drag, the sensors' noise and rates) is
+written as a bag once; the figures are the wall time of reading its signals and of the whole
+identification, each beside one simulation of the record's segments with the plant's RK4 (the unit the fit is made of),
 measured in the same run. Fails if the trim is off its truth by more than 1 mL or the drag by
 more than 2 % (a sixth of what the controllers need; the intervals' coverage is the tests' and
 ``validate``'s to check, a 95 % interval misses one time in twenty).
@@ -15,12 +15,9 @@ import sys
 import tempfile
 import time
 
-from ament_index_python.packages import get_package_share_directory
-from buoy_control.mission import load_mission_file
-from buoy_control.plan import make_plan, Physics
 from buoy_identify.fit import identify, PlantModel, simulate, UNKNOWNS
 from buoy_identify.series import read_record
-from buoy_identify.trial import fly, trial_parameters, write_bag
+from buoy_identify.validation import demo_mission, fly_trial, NEUTRAL_HULL, write_trial_bag
 from buoy_log.reader import BagReader
 from report import LOWER, report
 
@@ -30,17 +27,12 @@ CHECK = (1e-6, 0.02 * 1.69)   # trim within 1 mL, drag within 2 %: a sixth of "e
 
 def main():
     """Report the identification's time beside one simulation of the record; 1 on a miss."""
-    physics = Physics()
-    mission = load_mission_file(str(pathlib.Path(get_package_share_directory('buoy_control'))
-                                    / 'missions' / 'tank_demo.yaml'), physics)
-    neutral = trial_parameters()
-    params = trial_parameters(overrides={
-        'vehicle.hull_volume': neutral['vehicle.mass'] / neutral.reference_density + 20e-6,
+    truth, trial = fly_trial(demo_mission(), {
+        'vehicle.hull_volume': NEUTRAL_HULL + 20e-6,
         'hydrodynamics.sphere_drag_factor': 1.3 * 1.3})
-    trial = fly(params, mission, make_plan(mission, physics), 2000.0)
     with tempfile.TemporaryDirectory() as directory:
         bag = pathlib.Path(directory) / 'bag'
-        write_bag(bag, trial)
+        write_trial_bag(bag, demo_mission(), trial)
         started = time.perf_counter()
         record = read_record(BagReader(bag))
         reading = time.perf_counter() - started
@@ -61,7 +53,6 @@ def main():
            f'{len(result.segments)} segments)', min(walls) * 1e3, 'ms',
            'one simulation of its segments', one * 1e3, LOWER, goal='a few seconds',
            note=f'best of {REPEATS}; {result.evaluations} simulations of the record')
-    truth = PlantModel(params).paper
     wrong = [u.name for j, u in enumerate(UNKNOWNS[:2])
              if result.estimate[j] is None or abs(result.estimate[j] - truth[j]) > CHECK[j]]
     if wrong:

@@ -11,12 +11,11 @@
   <exec_depend>buoy_model</exec_depend>
   <exec_depend>buoy_log</exec_depend>
   <exec_depend>buoy_control</exec_depend>
+  <exec_depend>buoy_campaign</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- a pip key: mcap-ros2-support (CDR serialisation of simulated trials) -->
-  <exec_depend>mcap-ros2-support</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>ament_flake8</test_depend>

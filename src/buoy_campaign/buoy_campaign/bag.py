@@ -5,7 +5,9 @@ The engine's trajectory (sampled at the mission's control rate) is resampled at 
 rate in the graph and written with :class:`buoy_log.writer.BagWriter`, serialized to CDR by
 ``rosbags`` from the installed definitions, so ``./buoy info``, ``plot``, ``summary`` and
 Foxglove read it as a graph's bag. Log times are simulation time from 0. What the engine does
-not sample (body velocities, forces, the actuators' targets) is NaN.
+not sample (forces, the actuators' targets) is NaN. With the run's readings
+(``RunSpec.keep_readings``) the measured topics (depth, IMU, wing, ballast) carry what the
+sensors read, at their drivers' rates with their noise and quantisation, stamped when sampled.
 """
 import math
 
@@ -13,6 +15,7 @@ from buoy_control.phases import Mode, Phase
 from buoy_log.interfaces import DefinitionStore
 from buoy_log.metadata import TopicInfo
 from buoy_log.qos import QosProfile
+from buoy_log.summary import WING_AT_TARGET
 from buoy_log.writer import BagWriter
 import numpy as np
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
@@ -32,6 +35,8 @@ TOPICS = {
     '/mission/state': ('buoy_msgs/msg/MissionState', 2.0),
     '/mission/events': ('buoy_msgs/msg/MissionEvent', None),
 }
+# the topics of what the vehicle measures: from the readings when the run kept them
+MEASURED = frozenset({'/depth', '/imu/data', '/wing/state', '/ballast/state'})
 GLIDER_PHASES = frozenset({Phase.GLIDE_DIVE, Phase.GLIDE_CLIMB, Phase.INFLECT})
 PHASE_NUMBERS = {phase.name.lower(): int(phase) for phase in Phase}
 
@@ -64,7 +69,7 @@ def _sample(trajectory, rate):
     time = np.asarray(trajectory['time'], dtype=float)
     at = np.arange(time[0], time[-1] + 0.5 / rate, 1.0 / rate)
     values = {name: np.interp(at, time, np.asarray(trajectory[name], dtype=float))
-              for name in ('x', 'depth', 'pitch', 'wing', 'ballast')}
+              for name in ('x', 'z', 'depth', 'pitch', 'u', 'w', 'q', 'wing', 'ballast')}
     # the phase is held, never interpolated
     values['phase'] = np.asarray(trajectory['phase'])[
         np.clip(np.searchsorted(time, at, side='right') - 1, 0, len(time) - 1)]
@@ -79,10 +84,64 @@ def _mode(phase):
     return Mode.GLIDER if phase in GLIDER_PHASES else Mode.ARGO
 
 
-def _messages(build, trajectory, events, mission_name, cause):
+def _depth(build, time, depth):
+    return build.serialize(TOPICS['/depth'][0], header=build.header(time, 'pressure_link'),
+                           depth=depth, depth_variance=0.0,
+                           pressure=ATMOSPHERE + DENSITY * GRAVITY * depth)
+
+
+def _imu(build, time, pitch, pitch_rate=0.0):
+    types = build.store.types
+    return build.serialize(
+        TOPICS['/imu/data'][0], header=build.header(time, 'imu_link'),
+        orientation=types['geometry_msgs/msg/Quaternion'](
+            x=0.0, y=math.sin(pitch / 2), z=0.0, w=math.cos(pitch / 2)),
+        orientation_covariance=np.zeros(9), angular_velocity=build.vector(y=pitch_rate),
+        angular_velocity_covariance=np.zeros(9),
+        linear_acceleration=build.vector(-GRAVITY * math.sin(pitch), 0.0,
+                                         GRAVITY * math.cos(pitch)),
+        linear_acceleration_covariance=np.zeros(9))
+
+
+def _wing(build, time, angle, target=NAN, velocity=NAN, moving=False, torque_enabled=True,
+          limits=(0.0, 0.0), hardware_error=0):
+    return build.serialize(
+        TOPICS['/wing/state'][0], header=build.header(time, 'wing_link'), angle=angle,
+        target=target, velocity=velocity, moving=moving, torque_enabled=torque_enabled,
+        min_angle=limits[0], max_angle=limits[1], hardware_error=hardware_error)
+
+
+def _ballast(build, time, volume, target=NAN, flow_rate=NAN, at_limit=False,
+             limits=(0.0, 0.0), fault=0):
+    return build.serialize(
+        TOPICS['/ballast/state'][0], header=build.header(time, 'ballast_link'), volume=volume,
+        target_volume=target, flow_rate=flow_rate, at_limit=at_limit, min_volume=limits[0],
+        max_volume=limits[1], fault=fault)
+
+
+def _reading(build, time, device, values):
+    """Return (topic, CDR bytes) of one engine reading, or None for the hull board's."""
+    if device == 'depth':
+        return '/depth', _depth(build, time, float(values[0]))
+    if device == 'imu':
+        return '/imu/data', _imu(build, time, float(values[0]), float(values[1]))
+    if device == 'wing':
+        angle, goal, error, torque, limits = values
+        return '/wing/state', _wing(build, time, float(angle), float(goal), NAN,
+                                    abs(angle - goal) > WING_AT_TARGET, bool(torque),
+                                    tuple(map(float, limits)), int(error))
+    if device == 'ballast':
+        volume, target, fault, at_limit, limits = values
+        return '/ballast/state', _ballast(build, time, float(volume), float(target), NAN,
+                                          bool(at_limit), tuple(map(float, limits)),
+                                          int(fault))
+    return None
+
+
+def _messages(build, trajectory, events, mission_name, cause, readings):
     """Yield (time s, topic, CDR bytes) of every message of the bag."""
     for topic, (type_name, rate) in TOPICS.items():
-        if rate is None:
+        if rate is None or (readings is not None and topic in MEASURED):
             continue
         at, v = _sample(trajectory, rate)
         for i, time in enumerate(at):
@@ -90,39 +149,24 @@ def _messages(build, trajectory, events, mission_name, cause):
             depth, pitch = float(v['depth'][i]), float(v['pitch'][i])
             if topic == '/plant/state':
                 data = build.serialize(
-                    type_name, header=build.header(time, 'odom'), x=float(v['x'][i]), z=depth,
-                    theta=pitch, u=NAN, w=NAN, q=NAN, wing_angle=float(v['wing'][i]),
+                    type_name, header=build.header(time, 'odom'), x=float(v['x'][i]),
+                    z=float(v['z'][i]), theta=pitch, u=float(v['u'][i]), w=float(v['w'][i]),
+                    q=float(v['q'][i]), wing_angle=float(v['wing'][i]),
                     ballast_volume=float(v['ballast'][i]),
                     net_buoyancy_mass=DENSITY * float(v['ballast'][i]), angle_of_attack=NAN,
                     lift=NAN, drag=NAN, force_x=NAN, force_z=NAN, moment=NAN,
                     at_surface=depth <= 0.0, on_bottom=False)
             elif topic == '/depth':
-                data = build.serialize(
-                    type_name, header=build.header(time, 'pressure_link'), depth=depth,
-                    depth_variance=0.0, pressure=ATMOSPHERE + DENSITY * GRAVITY * depth)
+                data = _depth(build, time, depth)
             elif topic == '/imu/data':
-                imu = build.store.types
-                data = build.serialize(
-                    type_name, header=build.header(time, 'imu_link'),
-                    orientation=imu['geometry_msgs/msg/Quaternion'](
-                        x=0.0, y=math.sin(pitch / 2), z=0.0, w=math.cos(pitch / 2)),
-                    orientation_covariance=np.zeros(9), angular_velocity=build.vector(),
-                    angular_velocity_covariance=np.zeros(9),
-                    linear_acceleration=build.vector(-GRAVITY * math.sin(pitch), 0.0,
-                                                     GRAVITY * math.cos(pitch)),
-                    linear_acceleration_covariance=np.zeros(9))
+                data = _imu(build, time, pitch)
             elif topic == '/wing/state':
-                data = build.serialize(
-                    type_name, header=build.header(time, 'wing_link'),
-                    angle=float(v['wing'][i]), target=NAN, velocity=float(v['wing_rate'][i]),
-                    moving=abs(float(v['wing_rate'][i])) > 1e-3, torque_enabled=True,
-                    min_angle=0.0, max_angle=0.0, hardware_error=0)
+                rate = float(v['wing_rate'][i])
+                data = _wing(build, time, float(v['wing'][i]), velocity=rate,
+                             moving=abs(rate) > 1e-3)
             elif topic == '/ballast/state':
-                data = build.serialize(
-                    type_name, header=build.header(time, 'ballast_link'),
-                    volume=float(v['ballast'][i]), target_volume=NAN,
-                    flow_rate=float(v['flow'][i]), at_limit=False, min_volume=0.0,
-                    max_volume=0.0, fault=0)
+                data = _ballast(build, time, float(v['ballast'][i]),
+                                flow_rate=float(v['flow'][i]))
             else:
                 entered = max((t for t, *_ in events if t <= time), default=0.0)
                 data = build.serialize(
@@ -133,6 +177,10 @@ def _messages(build, trajectory, events, mission_name, cause):
                     mission_elapsed=time, abort_reason=cause if phase == Phase.ABORT else '',
                     abort_cause=cause if phase == Phase.ABORT else '', phase_timeout=0.0)
             yield time, topic, data
+    for time, device, values in readings or ():
+        message = _reading(build, time, device, values)
+        if message is not None:
+            yield (time,) + message
     type_name = TOPICS['/mission/events'][0]
     kinds = build.store.types[type_name]
     for time, source, target, reason in events:
@@ -146,8 +194,14 @@ def _messages(build, trajectory, events, mission_name, cause):
         yield time, '/mission/events', data
 
 
-def write_run_bag(path, trajectory, events, mission_name, cause='', definitions=None):
-    """Write one run's bag directory at ``path`` (it must not exist); returns its metadata."""
+def write_run_bag(path, trajectory, events, mission_name, cause='', definitions=None,
+                  readings=None, until=None):
+    """
+    Write one run's bag directory at ``path`` (it must not exist); returns its metadata.
+
+    ``readings``: the run's sensor readings (``RunResult.readings``); given, the measured
+    topics carry them instead of the resampled truth. ``until``: no message after it (s).
+    """
     definitions = definitions or DefinitionStore()
     build = _Messages(definitions)
     writer = BagWriter(path)
@@ -156,7 +210,9 @@ def write_run_bag(path, trajectory, events, mission_name, cause='', definitions=
             writer.add_topic(TopicInfo(topic, type_name, [QosProfile()]),
                              definitions.definition(type_name))
         for time, topic, data in sorted(_messages(build, trajectory, events, mission_name,
-                                                  cause or ''), key=lambda m: m[0]):
+                                                  cause or '', readings), key=lambda m: m[0]):
+            if until is not None and time > until:
+                break
             writer.write(topic, bytes(data), int(round(time * NS)))
     finally:
         metadata = writer.close()

@@ -100,6 +100,7 @@ class RunSpec:
     keep_trajectory: bool = False
     drivers_params_file: str = None
     energy_params_file: str = None
+    keep_readings: bool = False
 
 
 @dataclass
@@ -112,6 +113,7 @@ class RunResult:
     measures: dict
     trajectory: dict = None
     triggers: list = field(default_factory=list)
+    readings: list = None
 
 
 def check_fault(index, fault):
@@ -416,6 +418,8 @@ class Run:
         self.events, self.triggers = [], []
         self.flood = 0.0
         self.frozen_imu = None
+        self.readings = [] if spec.keep_readings else None   # (time, device, values)
+        self._imu_recorded = None     # the time of the last IMU reading kept
         self.pending = []             # heap of (time, order, action, args): deliveries, faults
         self._order = 0
         self.faults = [[fault, None] for fault in spec.faults]   # [spec, strike time]
@@ -519,6 +523,8 @@ class Run:
         return self._noise[self._drawn - 1]
 
     def _deliver(self, name, method, *args):
+        if self.readings is not None:
+            self.readings.append((self.now, name, args))
         latency = self.sensor_models[name].latency
         self.schedule(self.now + latency, self._hear, name, method, args)
 
@@ -550,6 +556,9 @@ class Run:
             state = self.plant.state_vector
             self.frozen_imu = (state[2] + attitude * self._normal(),
                                state[5] + gyro * self._normal())
+        if self.readings is not None and now != self._imu_recorded:
+            self.readings.append((now, 'imu', self.frozen_imu))
+            self._imu_recorded = now
         sensors.on_imu(now, self.frozen_imu)
 
     def sample_hull(self, now):
@@ -742,7 +751,7 @@ class Run:
                     for key, value in measures.items()}
         return RunResult(outcome, cause, list(self.events), measures,
                          self.recorder.trajectory() if self.spec.keep_trajectory else None,
-                         list(self.triggers))
+                         list(self.triggers), self.readings)
 
 
 def steady_angle(rows):
@@ -768,7 +777,7 @@ class Recorder:
         self.run = run
         self.phase = Phase.IDLE
         self.columns = {name: [] for name in ('time', 'x', 'depth', 'pitch', 'wing', 'ballast',
-                                              'phase', 'power')}
+                                              'phase', 'power', 'z', 'u', 'w', 'q')}
         self.legs = []                # [(phase, [(time, state, wing arrived, pump arrived)])]
         self.park = []                # |depth - target| in PARK after reaching the dead band
         self._settled = False
@@ -794,6 +803,10 @@ class Recorder:
         c['ballast'].append(run.plant.ballast_volume)
         c['phase'].append(int(self.phase))
         c['power'].append(run.power.last_power)
+        c['z'].append(state[1])
+        c['u'].append(state[3])
+        c['w'].append(state[4])
+        c['q'].append(state[5])
         if self.phase in (Phase.GLIDE_DIVE, Phase.GLIDE_CLIMB) and self.legs:
             servo, pump = run.devices.servo, run.devices.pump
             self.legs[-1][1].append((now, tuple(state),

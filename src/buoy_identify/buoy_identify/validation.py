@@ -1,11 +1,16 @@
 """
-Identification where the truth is known: perturbed plants fly the demo mission in-process.
+Identification where the truth is known: perturbed plants fly the demo mission on the engine.
+
+:func:`fly_trial` flies a mission on buoy_campaign's engine (the mission machine, the
+supervisor, the drivers, the emulated servo and pump and the plant at their nodes' rates, the
+sensors at their drivers' rates with their noise and quantisation) and writes its bag with
+buoy_campaign's ``bag.py``, the sensor topics carrying what the sensors read.
 
 ``validate [--out DIR] [--cases NAME...]`` flies the demo mission (buoy_control's
-``tank_demo.yaml``) on the paper's plant and on each perturbed one (:data:`CASES`), with the
-sensors' noise and rates (:mod:`buoy_identify.trial`), writes each bag, identifies from it and
-prints, per case and unknown, the truth, the estimate with its 95 % interval and whether the
-interval covers the truth. Exit status 0 only when every interval covers its truth.
+``tank_demo.yaml``) on the paper's plant and on each perturbed one (:data:`CASES`), writes each
+bag, identifies from it and prints, per case and unknown, the truth, the estimate with its 95 %
+interval and whether the interval covers the truth. Exit status 0 only when every interval
+covers its truth.
 """
 import argparse
 import pathlib
@@ -13,14 +18,14 @@ import sys
 import tempfile
 
 from ament_index_python.packages import get_package_share_directory
+from buoy_campaign.bag import write_run_bag
+from buoy_campaign.engine import fly, RunSpec
 from buoy_control.mission import load_mission_file
-from buoy_control.plan import make_plan, Physics
 from buoy_log.reader import BagReader
 from buoy_model import load_parameters
 
 from .fit import identify, PlantModel, UNKNOWNS
 from .series import read_record
-from .trial import fly, trial_parameters, write_bag
 
 PAPER = load_parameters()
 NEUTRAL_HULL = PAPER['vehicle.mass'] / PAPER.reference_density   # m^3, neutral at zero ballast
@@ -33,18 +38,38 @@ CASES = {
     'trim+20mL,cut': {'vehicle.hull_volume': NEUTRAL_HULL + 20e-6},
 }
 CUT_FRACTION = 0.4      # of the mission's duration, for the case named ',cut'
-MAX_TIME = 2000.0       # s of simulated time
 
 
-def run_case(name, overrides, mission, plan, directory):
+def demo_mission():
+    """Return the path of buoy_control's demo mission (``tank_demo.yaml``)."""
+    return (pathlib.Path(get_package_share_directory('buoy_control')) / 'missions'
+            / 'tank_demo.yaml')
+
+
+def fly_trial(mission, overrides, seed=1):
+    """
+    Fly the mission file on a plant with ``overrides`` on the engine.
+
+    Returns (truth of the unknowns SI, the RunResult, with its trajectory and readings).
+    """
+    result = fly(RunSpec(str(mission), seed=seed, plant_overrides=overrides,
+                         keep_trajectory=True, keep_readings=True))
+    return PlantModel(load_parameters(overrides=overrides)).paper, result
+
+
+def write_trial_bag(bag, mission, result, until=None):
+    """Write a flown trial's bag (up to ``until`` s; None: all), sensors as they read."""
+    write_run_bag(bag, result.trajectory, result.events, load_mission_file(str(mission)).name,
+                  result.cause or '', readings=result.readings, until=until)
+
+
+def run_case(name, overrides, mission, directory):
     """Fly, write, read and identify one case; returns (truth values SI, Identification)."""
-    params = trial_parameters(overrides=overrides)
-    trial = fly(params, mission, plan, MAX_TIME, seed=len(name))
-    until = trial.messages[-1][0] * CUT_FRACTION if name.endswith(',cut') else None
+    truth, result = fly_trial(mission, overrides, seed=len(name))
+    until = result.measures['duration'] * CUT_FRACTION if name.endswith(',cut') else None
     bag = pathlib.Path(directory) / name.replace(',', '_').replace('%', 'pc')
-    write_bag(bag, trial, until=until)
-    record = read_record(BagReader(bag))
-    return PlantModel(params).paper, identify(record)
+    write_trial_bag(bag, mission, result, until)
+    return truth, identify(read_record(BagReader(bag)))
 
 
 def table(rows):
@@ -75,17 +100,12 @@ def main(argv=None):
     parser.add_argument('--out', help='directory for the bags (default: a temporary one)')
     parser.add_argument('--cases', nargs='+', choices=list(CASES), default=list(CASES))
     args = parser.parse_args(argv)
-    physics = Physics()
-    mission_file = (pathlib.Path(get_package_share_directory('buoy_control')) / 'missions'
-                    / 'tank_demo.yaml')
-    mission = load_mission_file(str(mission_file), physics)
-    plan = make_plan(mission, physics)
     with tempfile.TemporaryDirectory() as temporary:
         directory = pathlib.Path(args.out or temporary)
         directory.mkdir(parents=True, exist_ok=True)
         rows = []
         for name in args.cases:
-            truth, result = run_case(name, CASES[name], mission, plan, directory)
+            truth, result = run_case(name, CASES[name], demo_mission(), directory)
             rows.append((name, truth, result))
             print(table([rows[-1]]), flush=True)
     print('\n' + table(rows))

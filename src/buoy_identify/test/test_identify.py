@@ -1,19 +1,17 @@
 """
-Identification where the truth is known: a perturbed plant flies a mission in-process.
+Identification where the truth is known: a perturbed plant flies a mission on the engine.
 
-The trial (buoy_identify.trial) steps the plant with the mission machine, samples the sensors
-at their drivers' rates with their noise and writes a real bag; identify reads it back.
+The trial (buoy_identify.validation.fly_trial) flies the mission on buoy_campaign's engine,
+the sensors read at their drivers' rates with their noise, and writes a real bag; identify
+reads it back.
 """
+import dataclasses
 import math
-import pathlib
 
-from ament_index_python.packages import get_package_share_directory
-from buoy_control.mission import load_mission
-from buoy_control.plan import make_plan, Physics
 from buoy_identify import cli
 from buoy_identify.fit import identify, PlantModel, simulate, UNKNOWNS
 from buoy_identify.series import read_record, read_track, SeriesError
-from buoy_identify.trial import fly, trial_parameters, write_bag
+from buoy_identify.validation import demo_mission, fly_trial, write_trial_bag
 from buoy_log.reader import BagReader
 from buoy_log.summary import summarize
 from buoy_model import Dynamics, kernel, load_parameters
@@ -21,37 +19,34 @@ import numpy as np
 import pytest
 
 TRIM, DRAG = 20e-6, 1.3 * 1.3      # the perturbed plant: 20 mL mis-trimmed, drag + 30 %
+PERTURBED = {'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
+             'hydrodynamics.sphere_drag_factor': DRAG}
 # What is "enough" (package README): the depth hold's offset from a trim error is the error
 # over 60 mL/m, so +-6 mL keeps it within 0.1 m, a third of the 0.3 m dead band; +-10 % of
 # drag is +-5 % of the transit speed the plans and look-aheads use.
 ENOUGH = {'trim (neutral ballast volume)': 6e-6, 'Argo vertical drag factor': 0.13}
 
 
-def short_mission(physics):
-    """Return the demo mission with one yo instead of three (a test-length trial)."""
-    path = pathlib.Path(get_package_share_directory('buoy_control')) / 'missions'
-    text = (path / 'tank_demo.yaml').read_text().replace('yos: 3', 'yos: 1')
-    mission = load_mission(text, 'short_demo.yaml', physics)
-    return mission, make_plan(mission, physics)
+@pytest.fixture(scope='module')
+def short_mission(tmp_path_factory):
+    """Return the path of the demo mission with one yo instead of three (a test-length trial)."""
+    path = tmp_path_factory.mktemp('mission') / 'short_demo.yaml'
+    path.write_text(demo_mission().read_text().replace('yos: 3', 'yos: 1'))
+    return path
 
 
 @pytest.fixture(scope='module')
-def perturbed(tmp_path_factory):
-    """(truth of the unknowns, the trial, its bag) of the perturbed plant flying the mission."""
-    physics = Physics()
-    mission, plan = short_mission(physics)
-    params = trial_parameters(overrides={
-        'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
-        'hydrodynamics.sphere_drag_factor': DRAG})
-    trial = fly(params, mission, plan, 1500.0)
+def perturbed(tmp_path_factory, short_mission):
+    """(truth of the unknowns, the engine's RunResult, its bag) of the perturbed plant."""
+    truth, result = fly_trial(short_mission, PERTURBED)
     bag = tmp_path_factory.mktemp('trial') / 'bag'
-    write_bag(bag, trial)
-    return PlantModel(params).paper, trial, bag
+    write_trial_bag(bag, short_mission, result)
+    return truth, result, bag
 
 
 def test_the_trial_flies_the_whole_mission(perturbed):
-    _, trial, _ = perturbed
-    assert trial.final_phase.name == 'COMPLETE'
+    _, result, _ = perturbed
+    assert result.outcome == 'complete', result.cause
 
 
 def test_every_identified_value_lies_within_its_interval(perturbed):
@@ -68,12 +63,12 @@ def test_every_identified_value_lies_within_its_interval(perturbed):
     assert result.rms['depth'][1] < 0.3 * result.rms['depth'][0]
 
 
-def test_a_bag_cut_before_the_glides_says_the_wings_were_not_identified(perturbed, tmp_path):
-    truth, trial, _ = perturbed
-    mission_state = [m for m in trial.messages if m[1] == 'mission']
-    glide_start = next(t for t, _, f in mission_state if f['mode'] == 2)    # MODE_GLIDER
+def test_a_bag_cut_before_the_glides_says_the_wings_were_not_identified(
+        perturbed, short_mission, tmp_path):
+    truth, result, _ = perturbed
+    glide_start = next(t for t, _, target, _ in result.events if target == 'glide_dive')
     bag = tmp_path / 'cut'
-    write_bag(bag, trial, until=glide_start)
+    write_trial_bag(bag, short_mission, result, until=glide_start)
     result = identify(read_record(BagReader(bag)))
     names = [u.name for u in UNKNOWNS]
     lift = names.index('wing lift factor')
@@ -109,11 +104,12 @@ def test_the_parameters_file_gives_the_plant_the_identified_model(perturbed, tmp
     assert np.allclose(history, again)
 
 
-def test_a_bag_without_a_depth_topic_is_named(tmp_path, perturbed):
-    _, trial, _ = perturbed
-    trial_without = type(trial)(messages=[m for m in trial.messages if m[1] != 'depth'])
+def test_a_bag_without_a_depth_topic_is_named(tmp_path, perturbed, short_mission):
+    _, result, _ = perturbed
+    without = dataclasses.replace(result, readings=[r for r in result.readings
+                                                    if r[1] != 'depth'])
     bag = tmp_path / 'nodepth'
-    write_bag(bag, trial_without)
+    write_trial_bag(bag, short_mission, without)
     with pytest.raises(SeriesError, match=r"nodepth: topic 'depth' has 0 readable"):
         read_record(BagReader(bag))
 
@@ -132,9 +128,10 @@ def test_a_bad_track_file_is_named_with_its_line(tmp_path, text, message):
 
 
 def test_a_track_of_x_is_fitted_too(perturbed, tmp_path):
-    truth, trial, bag = perturbed
-    rows = ['time,x'] + [f"{t:.2f},{f['x']:.4f}"
-                         for t, kind, f in trial.messages if kind == 'plant']
+    truth, result, bag = perturbed
+    trajectory = result.trajectory
+    rows = ['time,x'] + [f'{t:.2f},{x:.4f}'
+                         for t, x in zip(trajectory['time'], trajectory['x'])]
     path = tmp_path / 'track.csv'
     path.write_text('\n'.join(rows) + '\n')
     result = identify(read_record(BagReader(bag), read_track(path)))
@@ -153,10 +150,8 @@ def test_glide_angles_agree_with_the_model_flown_the_same_way(perturbed):
     well under the 0.2 deg asked here. The steady glide of the commanded buoyancy is only a
     reference: the legs are too short to reach it (a pump reversal takes 24 s of a 55 s leg).
     """
-    _, trial, bag = perturbed
-    params = trial_parameters(overrides={
-        'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
-        'hydrodynamics.sphere_drag_factor': DRAG})
+    _, _, bag = perturbed
+    params = load_parameters(overrides=PERTURBED)
     summary = summarize(BagReader(bag), Dynamics(params).integrate_inputs)
     (yo,) = summary['yos']
     for leg in ('dive', 'climb'):
@@ -164,24 +159,18 @@ def test_glide_angles_agree_with_the_model_flown_the_same_way(perturbed):
         assert abs(yo[f'{leg}_angle_deg'] - yo[f'{leg}_model_deg']) < 0.2
 
 
-def test_a_current_does_not_tilt_the_measured_glide_angles(perturbed, tmp_path):
+def test_a_current_does_not_tilt_the_measured_glide_angles(perturbed, short_mission, tmp_path):
     """
     Check that the angles are through the water: a 5 cm/s current along X leaves them.
 
     Over ground the dive would flatten and the climb steepen by degrees.
     """
-    physics = Physics()
-    mission, plan = short_mission(physics)
     _, _, still_bag = perturbed
-    overrides = {'vehicle.hull_volume': 14.7 / 1025.0 + TRIM,
-                 'hydrodynamics.sphere_drag_factor': DRAG}
-    flowing = fly(trial_parameters(overrides=dict(overrides, **{'environment.current': 0.05})),
-                  mission, plan, 1500.0)
+    _, flowing = fly_trial(short_mission, dict(PERTURBED, **{'environment.current': 0.05}))
     bag = tmp_path / 'current'
-    write_bag(bag, flowing)
+    write_trial_bag(bag, short_mission, flowing)
     (still,) = summarize(BagReader(still_bag))['yos']
     (moving,) = summarize(BagReader(bag))['yos']
     for leg in ('dive', 'climb'):
         assert abs(still[f'{leg}_angle_deg'] - moving[f'{leg}_angle_deg']) < 0.2
-    truth = [f for _, kind, f in flowing.messages if kind == 'plant']
-    assert truth[-1]['x'] - truth[0]['x'] > 0.05 * 300     # the current did carry it
+    assert flowing.measures['distance'] > 0.05 * 300     # the current did carry it
