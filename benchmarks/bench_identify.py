@@ -5,10 +5,10 @@
 A simulated trial (buoy_identify.validation.fly_trial: the demo mission flown on the campaign
 engine on a plant 20 mL mis-trimmed with 30 % more drag, the sensors' noise and rates) is
 written as a bag once; the figures are the wall time of reading its signals and of the whole
-identification, each beside one simulation of the record's segments with the plant's RK4 (the unit the fit is made of),
-measured in the same run. Fails if the trim is off its truth by more than 1 mL or the drag by
-more than 2 % (a sixth of what the controllers need; the intervals' coverage is the tests' and
-``validate``'s to check, a 95 % interval misses one time in twenty).
+identification, each beside one simulation of the record's segments with the plant's RK4 (the
+unit the fit is made of), measured in the same run. Fails if the trim is off its truth by more
+than 1 mL or the drag by more than 2 % (a sixth of what the controllers need; the intervals'
+coverage is the tests' and ``validate``'s to check, a 95 % interval misses one time in twenty).
 """
 import pathlib
 import sys
