@@ -84,10 +84,11 @@ def _mode(phase):
     return Mode.GLIDER if phase in GLIDER_PHASES else Mode.ARGO
 
 
-def _depth(build, time, depth):
+def _depth(build, time, depth, pressure=None):
+    if pressure is None:
+        pressure = ATMOSPHERE + DENSITY * GRAVITY * depth
     return build.serialize(TOPICS['/depth'][0], header=build.header(time, 'pressure_link'),
-                           depth=depth, depth_variance=0.0,
-                           pressure=ATMOSPHERE + DENSITY * GRAVITY * depth)
+                           depth=depth, depth_variance=0.0, pressure=pressure)
 
 
 def _imu(build, time, pitch, pitch_rate=0.0):
@@ -122,7 +123,7 @@ def _ballast(build, time, volume, target=NAN, flow_rate=NAN, at_limit=False,
 def _reading(build, time, device, values):
     """Return (topic, CDR bytes) of one engine reading, or None for the hull board's."""
     if device == 'depth':
-        return '/depth', _depth(build, time, float(values[0]))
+        return '/depth', _depth(build, time, float(values[0]), float(values[1]))
     if device == 'imu':
         return '/imu/data', _imu(build, time, float(values[0]), float(values[1]))
     if device == 'wing':

@@ -522,9 +522,10 @@ class Run:
         self._drawn += 1
         return self._noise[self._drawn - 1]
 
-    def _deliver(self, name, method, *args):
+    def _deliver(self, name, method, *args, reading=None):
+        """Have the nodes hear a reading after its latency; keep it (``reading``, else args)."""
         if self.readings is not None:
-            self.readings.append((self.now, name, args))
+            self.readings.append((self.now, name, args if reading is None else reading))
         latency = self.sensor_models[name].latency
         self.schedule(self.now + latency, self._hear, name, method, args)
 
@@ -539,8 +540,9 @@ class Run:
         """Poll the Keller (the depth driver's rate)."""
         if 'depth' in self.devices.silent:
             return
-        depth = self.depth_reading(self.plant.hydrostatic_pressure(self.depth), self._normal())
-        self._deliver('depth', 'on_depth', depth, now)
+        depth, pressure = self.depth_reading(self.plant.hydrostatic_pressure(self.depth),
+                                             self._normal())
+        self._deliver('depth', 'on_depth', depth, now, reading=(depth, pressure))
 
     def take_imu(self, sensors, now):
         """

@@ -115,7 +115,8 @@ class DepthReading:
         self.offset = driver['pressure_offset']
 
     def __call__(self, pressure, normal):
-        """Depth (m) the driver publishes for a true port pressure (Pa) and one N(0, 1)."""
+        """(depth m, pressure Pa) the driver publishes for a true port pressure and one N(0, 1)."""
         measured = quantised(pressure + self.model.noise[0] * normal, self.model.quantum)
-        return depth_from_pressure(measured + self.offset, self.atmosphere, self.density,
-                                   self.gravity)
+        measured += self.offset
+        return (depth_from_pressure(measured, self.atmosphere, self.density, self.gravity),
+                measured)

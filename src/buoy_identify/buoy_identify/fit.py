@@ -146,6 +146,28 @@ def _local_line(signal, begin, width):
     return float(offset), float(slope)
 
 
+def hydrostatic_depth(record, model):
+    """
+    Return the record with its port depth from its measured pressure, by the model's water.
+
+    The depth driver converts with its own density and gravity (9.80665 m/s^2 against the
+    model's 9.81 is a 0.035 % scale on every depth, 0.07 % on the drag factor); the model's
+    atmosphere, gravity and density profile make the depth the plant's own. A record without a
+    usable pressure (absent, not finite or not above a tenth of the atmosphere) is kept as is.
+    """
+    pressure = record.pressure
+    params = model.params
+    atmosphere = params['environment.atmospheric_pressure']
+    if pressure is None or not (np.all(np.isfinite(pressure.value))
+                                and np.all(pressure.value > 0.1 * atmosphere)):
+        return record
+    depths = np.linspace(0.0, 2.0 * model.water_depth + 10.0, 4001)
+    gauge = np.array([kernel.gauge_pressure(d, model.dynamics.profile,
+                                            params['environment.gravity']) for d in depths])
+    depth = np.interp(pressure.value - atmosphere, gauge, depths, left=0.0)
+    return replace(record, depth=type(pressure)(pressure.time, depth))
+
+
 def make_segments(record, model):
     """Cut the record into Segments away from the surface and the bottom (see module doc)."""
     first, last = record.span
@@ -248,6 +270,7 @@ class Identification:
     values: np.ndarray             # SI, every unknown (paper value where not identified)
     starts: list                   # per segment the START_NAMES values, fitted
     guesses: list                  # per segment the START_NAMES values, before fitting
+    degrees: list = None           # per unknown the t quantile's degrees of freedom, or None
 
     def changed_parameters(self, model):
         """``{key: value}`` of the identified unknowns, for a parameters file."""
@@ -455,6 +478,32 @@ def _segment_robust_covariance(bread, jacobian, residuals, rows):
     return bread @ meat @ bread * (count / max(1, count - 1))
 
 
+def _effective_segments(bread, jacobian, rows, count):
+    """
+    Return the degrees of freedom of each of the first ``count`` parameters' clustered variance.
+
+    Imbens and Kolesar's (2016) Satterthwaite approximation: parameter k's clustered variance
+    is sum_s (a_s^T r_s)^2 with a_s = J_s bread e_k; for independent residuals of one variance
+    it is distributed as sum_i lambda_i chi^2_1 over the eigenvalues of C = W^T W, W = M A
+    (A the weights a_s on their segment's rows, one column a segment; M = I - J bread J^T,
+    the fit's residual maker), and its degrees of freedom are (tr C)^2 / tr(C^2). Where a
+    parameter is told only by a few segments (the wing factors by the glides), or only by the
+    contrast between two kinds of segments that trade it off against another (wing drag
+    against Argo drag, correlated by the edge-on wing's C_D0), they are far fewer than the
+    G - 1 of the segments, and its t quantile is larger.
+    """
+    degrees = np.empty(count)
+    for k in range(count):
+        weights = jacobian @ bread[:, k]
+        spread = np.zeros((len(weights), len(rows)))
+        for column, block in enumerate(rows):
+            spread[block, column] = weights[block]
+        residual = spread - jacobian @ (bread @ (jacobian.T @ spread))
+        gram = residual.T @ residual
+        degrees[k] = np.trace(gram) ** 2 / max(float(np.sum(gram * gram)), 1e-300)
+    return degrees
+
+
 def _guessed_starts(model, segments):
     """
     Each segment's start (START_NAMES): a first guess for the fit.
@@ -500,7 +549,7 @@ def identify(record, params=None, unknowns=UNKNOWNS):
     """
     began = time.perf_counter()
     model = PlantModel(params)
-    segments = make_segments(record, model)
+    segments = make_segments(hydrostatic_depth(record, model), model)
     order = [UNKNOWNS.index(u) for u in unknowns]
     free = list(order)
     paper = model.paper
@@ -524,7 +573,8 @@ def identify(record, params=None, unknowns=UNKNOWNS):
         scales = np.array([UNKNOWNS[j].scale for j in free])
         deviation = np.sqrt(np.clip(np.diag(covariance)[:n_free], 1e-300, None))
         correlation = covariance[:n_free, :n_free] / np.outer(deviation, deviation)
-        quantile = stats.t.ppf(0.5 + CONFIDENCE / 2, max(1, len(segments) - 1))
+        degrees = _effective_segments(bread, jacobian, problem._rows(), n_free)
+        quantile = stats.t.ppf(0.5 + CONFIDENCE / 2, np.maximum(1.0, degrees))
         resolution = _resolution_shift(problem, result.x, jacobian, bread)[:n_free]
         spread = (quantile * np.sqrt(np.maximum(np.diag(covariance), np.diag(robust))[:n_free])
                   + resolution)
@@ -545,6 +595,8 @@ def identify(record, params=None, unknowns=UNKNOWNS):
     estimate = [float(values[j]) if j in free else None for j in range(len(UNKNOWNS))]
     half_width = [float(spread[free.index(j)]) if j in free else None
                   for j in range(len(UNKNOWNS))]
+    degrees = [float(degrees[free.index(j)]) if j in free else None
+               for j in range(len(UNKNOWNS))]
     rms = {name: (float(np.sqrt(np.mean(np.concatenate(before[name]) ** 2))),
                   float(np.sqrt(np.mean(np.concatenate(parts[name]) ** 2))))
            for name in parts if parts[name]}
@@ -557,7 +609,7 @@ def identify(record, params=None, unknowns=UNKNOWNS):
         sensitivity={UNKNOWNS[j].name: float(c / column.max()) for j, c in zip(order, column)},
         correlation=pairs, rms=rms, inflation=inflation, segments=segments,
         seconds=time.perf_counter() - began, evaluations=evaluations, values=values,
-        starts=starts, guesses=guesses)
+        starts=starts, guesses=guesses, degrees=degrees)
 
 
 def _least_identified(free, relative_spread, correlation, norms, at_bound):

@@ -1,11 +1,11 @@
 """
 The signals of a mission bag that identification needs, as arrays (no rclpy).
 
-What the vehicle itself measures: depth of the pressure port (``depth``), pitch and pitch rate
-(``imu/data``), the wing's measured angle (``wing/state``) and the ballast's measured volume
-(``ballast/state``); and, in a tank, a camera track of X from a CSV file. Times are seconds
-from the bag's first message, on the clock the bag was recorded on: each message's header stamp
-(when the sensor sampled), its log time where the stamp is zero.
+What the vehicle itself measures: depth and pressure of the pressure port (``depth``), pitch
+and pitch rate (``imu/data``), the wing's measured angle (``wing/state``) and the ballast's
+measured volume (``ballast/state``); and, in a tank, a camera track of X from a CSV file.
+Times are seconds from the bag's first message, on the clock the bag was recorded on: each
+message's header stamp (when the sensor sampled), its log time where the stamp is zero.
 """
 import csv
 from dataclasses import dataclass
@@ -48,6 +48,7 @@ class Record:
     wing_angle: Signal      # rad, alpha_w
     ballast_volume: Signal  # m^3, + heavy
     x: Signal = None        # m, horizontal position from a track, or None
+    pressure: Signal = None  # Pa, absolute, at the port, as the depth driver measured it
 
     @property
     def span(self):
@@ -103,7 +104,7 @@ def read_record(reader, track=None):
         stamp = decoded.header.stamp.sec * 1_000_000_000 + decoded.header.stamp.nanosec
         t = ((stamp if stamp else message.log_time) - start) * 1e-9
         if type_name == DEPTH:
-            rows[DEPTH].append((t, decoded.depth))
+            rows[DEPTH].append((t, decoded.depth, decoded.pressure))
         elif type_name == IMU:
             rows[IMU].append((t, _pitch(decoded.orientation), decoded.angular_velocity.y))
         elif type_name == WING:
@@ -118,6 +119,7 @@ def read_record(reader, track=None):
         arrays[type_name] = np.array(values, dtype=float)
     imu = arrays[IMU]
     return Record(depth=Signal(arrays[DEPTH][:, 0], arrays[DEPTH][:, 1]),
+                  pressure=Signal(arrays[DEPTH][:, 0], arrays[DEPTH][:, 2]),
                   pitch=Signal(imu[:, 0], imu[:, 1]),
                   pitch_rate=Signal(imu[:, 0], imu[:, 2]),
                   wing_angle=Signal(arrays[WING][:, 0], arrays[WING][:, 1]),

@@ -174,3 +174,24 @@ def test_a_current_does_not_tilt_the_measured_glide_angles(perturbed, short_miss
     for leg in ('dive', 'climb'):
         assert abs(still[f'{leg}_angle_deg'] - moving[f'{leg}_angle_deg']) < 0.2
     assert flowing.measures['distance'] > 0.05 * 300     # the current did carry it
+
+
+@pytest.mark.parametrize('seed', [1, 2, 3, 4])
+def test_the_intervals_cover_the_truth_over_noise_seeds(seed, tmp_path):
+    """
+    Trim and drag perturbed together, the demo mission, four noise seeds in a row.
+
+    Argo drag and wing drag trade off here (in Argo mode the edge-on wing's C_D0 adds to the
+    hull's drag), and the wing factors and the trim are told by a few segments only: with the
+    t quantile of all the segments (G - 1 degrees of freedom) added mass missed by 1.04
+    half-widths at seed 2 and wing drag by 1.03 at seed 4; with each parameter's effective
+    degrees of freedom every interval covers (the largest error 0.92 half-widths).
+    """
+    truth, result = fly_trial(demo_mission(), PERTURBED, seed=seed)
+    bag = tmp_path / 'bag'
+    write_trial_bag(bag, demo_mission(), result)
+    identified = identify(read_record(BagReader(bag)))
+    for j, unknown in enumerate(UNKNOWNS):
+        assert identified.estimate[j] is not None, identified.reasons
+        assert abs(identified.estimate[j] - truth[j]) <= identified.half_width[j], unknown.name
+        assert identified.degrees[j] < len(identified.segments) - 1, unknown.name
