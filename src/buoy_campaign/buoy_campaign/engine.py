@@ -26,11 +26,10 @@ from buoy_control.safety import (EMERGENCY_MARGIN, Heartbeat, MISSION_ABORT, OVE
                                  SafetyLimits, SafetySupervisor)
 from buoy_control.sensors import Sensors
 from buoy_drivers.command_guard import clip, DeadMan, DEADMAN_CHECK_PERIOD, RESEND, TRIP
-from buoy_drivers.protocols import dynamixel
+from buoy_drivers.protocols import ballast, dynamixel
 from buoy_log.summary import (leg_angle, PUMP_AT_TARGET, steady_samples, through_water,
                               WING_AT_TARGET)
 from buoy_model import kernel, load_parameters, ParameterError, Plant
-from buoy_msgs.msg import BallastState
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
 from buoy_sim.emulators.ballast_emulator import STALL_DETECT_TIME
 from buoy_sim.emulators.values import HullTruth
@@ -234,8 +233,8 @@ class Devices:
 
     @property
     def ballast_fault(self):
-        """BallastState.FAULT_* the driver reports."""
-        return BallastState.FAULT_STALL if self.stall_latched else BallastState.FAULT_NONE
+        """The fault code (BallastState.FAULT_*) the driver reports of the controller's flags."""
+        return ballast.fault_of(ballast.FLAG_STALL if self.stall_latched else 0)
 
 
 # --- the nodes --------------------------------------------------------------------------------
@@ -692,7 +691,10 @@ class Run:
         if aborting and surfaced:
             if self.surface_time is None:
                 self.surface_time = self.now
-            return 'aborted'
+            # A latch at the surface: the live mission node still takes it at its next step
+            # and publishes its abort, as in the graph.
+            if machine is None or not machine.safety_latched or machine.phase == Phase.ABORT:
+                return 'aborted'
         return None
 
     def fly(self):

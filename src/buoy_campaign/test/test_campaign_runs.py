@@ -9,6 +9,7 @@ import os
 from buoy_campaign import cli
 from buoy_campaign.outputs import read_results
 from buoy_log.reader import BagReader
+from buoy_log.summary import summarize
 import pandas as pd
 import pytest
 import xarray as xr
@@ -79,6 +80,16 @@ def test_run_n_alone_reproduces_its_row_and_writes_a_bag(serial, tmp_path):
             '/mission/state', '/mission/events'} <= set(topics)
     assert topics['/mission/state'].type == 'buoy_msgs/msg/MissionState'
     assert not reader.problems
+
+
+def test_the_bag_of_a_run_aborted_at_the_surface_holds_its_abort(tmp_path):
+    status, out = fly(tmp_path, 'surface', '--run', '0',
+                      campaign=os.path.join(CAMPAIGNS, 'surface_leak.yaml'))
+    assert status == cli.EXIT_OK
+    row = read_results(out).iloc[0]
+    assert (row['outcome'], row['cause']) == ('aborted', 'leak')
+    aborts = summarize(BagReader(out / 'bag'))['aborts']
+    assert [abort['cause'] for abort in aborts] == ['leak']
 
 
 def test_a_run_that_raises_is_named_with_its_rerun(tmp_path, capsys):

@@ -87,3 +87,16 @@ def test_a_safety_node_respawned_within_the_dead_man_timeout_takes_over(example,
     result = flown(RunSpec(example('hold_at_depth.yaml'), faults=(fault,)))
     assert result.outcome == 'complete'
     assert not [t for t in result.triggers if t[1] not in ('fault',)]
+
+
+def test_a_latch_at_the_surface_is_the_missions_abort_as_in_the_graph(example, flown):
+    # the buoy starts at the surface: the leak latches the supervisor there, and the mission
+    # node takes the latch at its next step (its abort event) before the run ends
+    fault = FaultSpec('leak', 'hull', 'self_test')
+    result = flown(RunSpec(example('hold_at_depth.yaml'), faults=(fault,)))
+    assert result.outcome == 'aborted' and result.cause == 'leak'
+    latched = next(time for time, cause, _ in result.triggers if cause == 'leak')
+    aborts = [event for event in result.events if event[2] == 'abort']
+    assert len(aborts) == 1 and latched <= aborts[0][0] <= latched + 0.5
+    assert 'leak' in aborts[0][3]
+    assert result.measures['time_to_surface_after_abort'] == 0.0

@@ -1,4 +1,7 @@
 """The engine's contract: determinism, clear errors for bad specs, the time limit."""
+import subprocess
+import sys
+
 from buoy_campaign.engine import FaultSpec, fly, RunSpec, RunSpecError
 import numpy as np
 import pytest
@@ -48,3 +51,11 @@ def test_a_bad_control_parameters_file_is_refused_naming_the_key(example, tmp_pa
     with pytest.raises(ValueError) as error:
         fly(RunSpec(example('hold_at_depth.yaml'), control_params_file=str(params)))
     assert str(params) in str(error.value) and 'mission.control_rat' in str(error.value)
+
+
+def test_the_pure_engine_does_not_import_the_generated_messages():
+    imported = subprocess.run(
+        [sys.executable, '-c', 'import sys, buoy_campaign.engine; '
+         'print(sorted(m for m in sys.modules if m.split(".")[0] in ("buoy_msgs", "rclpy")))'],
+        capture_output=True, text=True, check=True)
+    assert imported.stdout.strip() == '[]'

@@ -28,20 +28,9 @@ FAULT_PUMP = 'pump'
 LATCHED_FLAGS = ballast.FLAG_STALL | ballast.FLAG_OVERCURRENT
 
 
-def fault_of(flags: int) -> int:
-    """BallastState.FAULT_* of the controller's flags (the most severe first)."""
-    if flags & ballast.FLAG_OVERCURRENT:
-        return BallastState.FAULT_OVERCURRENT
-    if flags & ballast.FLAG_STALL:
-        return BallastState.FAULT_STALL
-    if flags & ballast.FLAG_SENSOR:
-        return BallastState.FAULT_SENSOR
-    return BallastState.FAULT_NONE
-
-
-FAULT_TEXT = {BallastState.FAULT_STALL: 'pump stall (motor on, no flow)',
-              BallastState.FAULT_OVERCURRENT: 'pump over-current',
-              BallastState.FAULT_SENSOR: 'volume sensor out of range'}
+FAULT_TEXT = {ballast.FAULT_STALL: 'pump stall (motor on, no flow)',
+              ballast.FAULT_OVERCURRENT: 'pump over-current',
+              ballast.FAULT_SENSOR: 'volume sensor out of range'}
 
 
 class BallastDriver(ActuatorDriver):
@@ -157,8 +146,8 @@ class BallastDriver(ActuatorDriver):
         The range is the one commands are clipped to (the tank's limits once reported).
         """
         self.flags = reading.flags
-        fault = fault_of(reading.flags)
-        if fault == BallastState.FAULT_NONE:
+        fault = ballast.fault_of(reading.flags)
+        if fault == ballast.FAULT_NONE:
             self.status.clear_fault(FAULT_PUMP)
         else:
             where = ' at a tank limit' if reading.at_limit else ''

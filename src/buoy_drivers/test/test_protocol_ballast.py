@@ -67,3 +67,20 @@ def test_fields_not_written_as_the_spec_or_out_of_range_are_counted_by_kind(fiel
     assert parser.stats.error_counts() == {'garbage_bytes': 0, 'checksum': 0, 'framing': 0,
                                            'format': kind == 'format', 'range': kind == 'range'}
     assert named in parser.stats.last_error
+
+
+def test_the_fault_codes_are_the_ballast_state_constants():
+    from buoy_msgs.msg import BallastState
+    codes = {name: getattr(ballast, name) for name in dir(ballast) if name.startswith('FAULT_')}
+    assert codes == {name: getattr(BallastState, name) for name in dir(BallastState)
+                     if name.startswith('FAULT_')}
+
+
+@pytest.mark.parametrize('flags, fault', [
+    (0, ballast.FAULT_NONE), (ballast.FLAG_MOVING | ballast.FLAG_AT_MAX, ballast.FAULT_NONE),
+    (ballast.FLAG_STALL, ballast.FAULT_STALL), (ballast.FLAG_SENSOR, ballast.FAULT_SENSOR),
+    (ballast.FLAG_STALL | ballast.FLAG_OVERCURRENT | ballast.FLAG_SENSOR,
+     ballast.FAULT_OVERCURRENT),
+    (ballast.FLAG_STALL | ballast.FLAG_SENSOR, ballast.FAULT_STALL)])
+def test_the_fault_of_the_flags_is_the_most_severe(flags, fault):
+    assert ballast.fault_of(flags) == fault

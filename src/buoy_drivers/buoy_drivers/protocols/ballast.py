@@ -36,6 +36,24 @@ FLAG_OVERCURRENT = 0x10
 FLAG_SENSOR = 0x20
 FLAG_MASK = 0x3F
 
+# The fault codes of ballast/state: BallastState.FAULT_* (buoy_msgs), here for the pure code
+# (the campaign engine); a test checks they equal the message's constants.
+FAULT_NONE = 0
+FAULT_STALL = 1
+FAULT_OVERCURRENT = 2
+FAULT_SENSOR = 3
+
+
+def fault_of(flags: int) -> int:
+    """FAULT_* (BallastState's) of the controller's flags, the most severe first."""
+    if flags & FLAG_OVERCURRENT:
+        return FAULT_OVERCURRENT
+    if flags & FLAG_STALL:
+        return FAULT_STALL
+    if flags & FLAG_SENSOR:
+        return FAULT_SENSOR
+    return FAULT_NONE
+
 # Field formats and ranges (the controller's specification, src/buoy_drivers/README.md).
 MAX_VOLUME_ML = 10000.0
 MAX_FLOW_ML_S = 1000.0
