@@ -42,9 +42,10 @@ from dataclasses import dataclass, field
 import math
 import pathlib
 
-from buoy_control.mission import load_mission, MissionError, Problem
+from buoy_control.mission import load_mission, MissionError
 from buoy_control.phases import Phase
 from buoy_control.safety import CAUSES
+from buoy_control.yaml_reader import compose, Problem, YamlReader
 from buoy_log.decode import DecodeError, Decoders
 from buoy_log.reader import BagError, BagReader
 from buoy_log.summary import constants
@@ -182,38 +183,18 @@ class Scenario:
         return bool(self.respawn)
 
 
-class _Reader:
-    """Collects the problems of one file while reading its composed YAML nodes."""
+class _Reader(YamlReader):
+    """The problem-collecting YAML reader with the scenario's keys and values."""
 
-    def __init__(self, loader):
-        self.loader = loader
-        self.problems = []
-
-    def problem(self, node, key, message):
-        self.problems.append(Problem(node.start_mark.line + 1, key, message))
-
-    def mapping(self, node, key):
+    def section(self, node, key):
         """{name: (key node, value node)} of a mapping with only KEYS[key]; None if not one."""
-        if not isinstance(node, yaml.MappingNode):
-            self.problem(node, key, 'must be a mapping')
-            return None
-        items = {}
-        for key_node, value_node in node.value:
-            name = key_node.value
-            dotted = f'{key}.{name}' if key else name
-            if name not in KEYS[key]:
-                self.problem(key_node, dotted, f'unknown key (allowed: {", ".join(KEYS[key])})')
-            elif name in items:
-                self.problem(key_node, dotted, 'duplicate key')
-            else:
-                items[name] = (key_node, value_node)
-        return items
+        return self.mapping(node, key, KEYS[key])
 
     def text(self, items, key, dotted, choices=None):
         if key not in items:
             return None
         node = items[key][1]
-        value = self.loader.construct_object(node, deep=True)
+        value = self.value(node)
         if not isinstance(value, str) or not value.strip():
             self.problem(node, dotted, f'must be a non-empty string, got {value!r}')
             return None
@@ -227,7 +208,7 @@ class _Reader:
         if key not in items:
             return False
         node = items[key][1]
-        value = self.loader.construct_object(node, deep=True)
+        value = self.value(node)
         if not isinstance(value, bool):
             self.problem(node, dotted, f'must be true or false, got {value!r}')
             return False
@@ -238,7 +219,7 @@ class _Reader:
         if key not in items:
             return default
         node = items[key][1]
-        value = self.loader.construct_object(node, deep=True)
+        value = self.value(node)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
                 value):
             self.problem(node, dotted, f'must be a number ({unit or "no unit"}), got {value!r}')
@@ -251,18 +232,10 @@ class _Reader:
 
 
 def _compose(text, source):
-    try:
-        loader = yaml.SafeLoader(text)
-        try:
-            return loader, loader.get_single_node()
-        finally:
-            loader.dispose()
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        raise ScenarioError(source, [Problem(mark.line + 1 if mark else 1, '',
-                                             f'not valid YAML: {error.problem or error}')])
-    except yaml.YAMLError as error:
-        raise ScenarioError(source, [Problem(1, '', f'not valid YAML: {error}')])
+    loader, root, problems = compose(text)
+    if problems:
+        raise ScenarioError(source, problems)
+    return loader, root
 
 
 def _mission(reader, items, text, source, mission_dirs, physics):
@@ -315,7 +288,7 @@ def load_scenario(text, source='<scenario>', mission_dirs=(), killable=None, phy
         raise ScenarioError(source, [Problem(1, '', 'empty file: a scenario needs '
                                      + ', '.join(REQUIRED))])
     reader = _Reader(loader)
-    items = reader.mapping(root, '')
+    items = reader.section(root, '')
     if items is None:
         raise ScenarioError(source, reader.problems)
     for key in REQUIRED:
@@ -327,7 +300,7 @@ def load_scenario(text, source='<scenario>', mission_dirs=(), killable=None, phy
     if 'mission' in items:
         mission_yaml, mission_name = _mission(reader, items, text, source, mission_dirs,
                                               physics)
-    sections = {key: reader.mapping(items[key][1], key) if key in items else None
+    sections = {key: reader.section(items[key][1], key) if key in items else None
                 for key in ('strike', 'fault', 'expect')}
     strike = _strike(reader, sections['strike'], items)
     fault = _fault(reader, sections['fault'], items, killable)
@@ -398,7 +371,7 @@ def _graph_overrides(reader, items, killable):
     """Return graph_overrides' respawn pairs, sorted: ((node, respawns), ...)."""
     if 'graph_overrides' not in items:
         return ()
-    overrides = reader.mapping(items['graph_overrides'][1], 'graph_overrides')
+    overrides = reader.section(items['graph_overrides'][1], 'graph_overrides')
     if overrides is None:
         return ()
     if 'respawn' not in overrides:
@@ -417,7 +390,7 @@ def _graph_overrides(reader, items, killable):
             reader.problem(key_node, dotted, f"no node '{key_node.value}' that may respawn "
                            f"(there are: {', '.join(sorted(killable))})")
             continue
-        value = reader.loader.construct_object(value_node, deep=True)
+        value = reader.value(value_node)
         if not isinstance(value, bool):
             reader.problem(value_node, dotted, f'must be true or false, got {value!r}')
             continue

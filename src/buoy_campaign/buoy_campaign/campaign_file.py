@@ -19,8 +19,9 @@ import os
 import zlib
 
 from buoy_control import schema
-from buoy_control.mission import _Reader, describe, load_mission, MissionError, Problem
+from buoy_control.mission import load_mission, MissionError
 from buoy_control.phases import Phase
+from buoy_control.yaml_reader import child, compose, describe, key_line, Problem, SchemaReader
 from buoy_model import load_parameters, ParameterError
 from buoy_model.params import SCHEMA as PLANT_SCHEMA
 import numpy as np
@@ -234,8 +235,8 @@ def apply_mission_values(text, values):
 
 # --- reading -----------------------------------------------------------------------------
 
-class _CampaignReader(_Reader):
-    """The mission reader's walk over YAML nodes, with the campaign's lists and factors."""
+class _CampaignReader(SchemaReader):
+    """The schema reader (buoy_control.yaml_reader), with the campaign's lists and factors."""
 
     def __init__(self, loader, directory, plant_keys):
         super().__init__(loader)
@@ -531,37 +532,11 @@ def plant_number_keys():
             if spec.kind == 'number'}
 
 
-def _root_node(text):
-    """Return (loader, root node) of YAML text, or (None, [Problem]) if it does not parse."""
-    try:
-        loader = yaml.SafeLoader(text)
-        try:
-            return loader, loader.get_single_node()
-        finally:
-            loader.dispose()
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        line = mark.line + 1 if mark is not None else 1
-        return None, [Problem(line, '', f'not valid YAML: {error.problem or error}')]
-    except yaml.YAMLError as error:
-        return None, [Problem(1, '', f'not valid YAML: {error}')]
-
-
-def _key_line(root, name):
-    return next((key.start_mark.line + 1 for key, _ in root.value
-                 if isinstance(key, yaml.ScalarNode) and key.value == name), 1)
-
-
-def _child(root, name):
-    return next((value for key, value in root.value
-                 if isinstance(key, yaml.ScalarNode) and key.value == name), None)
-
-
 def load_campaign(text, source='<campaign>'):
     """Validate campaign YAML text; returns a Campaign or raises CampaignError (all problems)."""
-    loader, root = _root_node(text)
+    loader, root, problems = compose(text)
     if loader is None:
-        raise CampaignError(source, root)
+        raise CampaignError(source, problems)
     if root is None:
         raise CampaignError(source, [Problem(1, '', 'empty file: a campaign needs name '
                                              'and missions')])
@@ -570,8 +545,8 @@ def load_campaign(text, source='<campaign>'):
     values = reader.section(root, CAMPAIGN, '')
     if values is None:
         raise CampaignError(source, reader.problems)
-    missions = reader.missions(_child(root, 'missions'), root)
-    factors = reader.factors(_child(root, 'vary'), _key_line(root, 'vary'))
+    missions = reader.missions(child(root, 'missions'), root)
+    factors = reader.factors(child(root, 'vary'), key_line(root, 'vary'))
     if len(missions) > 1:
         factors.insert(0, Factor('mission', 'grid', tuple(missions),
                                  reader.lines.get('missions', 1)))
@@ -589,7 +564,7 @@ def load_campaign(text, source='<campaign>'):
         name=values['name'], description=values['description'], seed=values['seed'],
         runs=values['runs'], time_limit=values['time_limit'],
         plant_params=files['plant_params'], control_params=files['control_params'],
-        missions=missions, factors=factors, measures=reader.measures(_child(root, 'measure')),
+        missions=missions, factors=factors, measures=reader.measures(child(root, 'measure')),
         source=source, lines=reader.lines)
     check_mission_factors(reader, campaign)
     if not any(p.key == 'plant_params' for p in reader.problems):
