@@ -268,8 +268,8 @@ class SafetySupervisor:
         buoyant = s.ballast_volume is not None and s.ballast_target is not None and (
             abs(s.ballast_volume) * lim.water_density >= lim.stall_min_buoyancy
             and abs(s.ballast_volume - s.ballast_target) < AT_TARGET)
-        slow = abs(s.velocity.value(now)) < lim.stall_min_speed
-        if moving and mid_water and buoyant and slow:
+        if moving and mid_water and buoyant and (
+                abs(s.velocity.value(now)) < lim.stall_min_speed):
             if self._slow_since is None:
                 self._slow_since = now
             if now - self._slow_since >= lim.stall_window:

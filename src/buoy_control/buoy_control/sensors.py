@@ -154,31 +154,31 @@ class VerticalVelocity:
     def __init__(self, window=VELOCITY_WINDOW):
         self.window = window
         self.samples = deque()
-        self._latest = (None, 0.0)    # (now, value) of the last value() since the last add
+        self._latest = None           # the slope of the samples, None once they changed
 
     def add(self, now, depth):
         """Add a depth (m) sampled at ``now`` s; forget samples older than the window."""
         self.samples.append((now, depth))
         self._forget(now)
-        self._latest = (None, 0.0)
+        self._latest = None
 
     def _forget(self, now):
         while self.samples and now - self.samples[0][0] > self.window:
             self.samples.popleft()
+            self._latest = None
 
     def value(self, now):
         """
         Return the slope at ``now`` s of the samples not older than the window.
 
         0.0 with fewer than 3 such samples or no time spread: a depth that stopped coming
-        gives no velocity once its samples are older than the window. Asked again at the
-        same ``now`` with no sample added since, it returns the value it worked out.
+        gives no velocity once its samples are older than the window. Asked again with the
+        same samples (none added, none forgotten since), it returns the value it worked out.
         """
-        if self._latest[0] == now:
-            return self._latest[1]
         self._forget(now)
-        self._latest = (now, self._slope())
-        return self._latest[1]
+        if self._latest is None:
+            self._latest = self._slope()
+        return self._latest
 
     def _slope(self):
         n = len(self.samples)
