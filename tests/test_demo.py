@@ -240,3 +240,9 @@ def test_the_engine_predicts_the_demo_phases_and_times(demo):
     result = comparison.compare(graph, engine, ENGINE_TOLERANCE)
     assert result.same, result.divergence.describe()
     assert run.outcome == 'complete' and result.matched[comparison.MISSION] == len(graph) > 20
+    # the summary's energy, from the graph's actuator states, is what the engine integrated
+    energy = json.loads((demo.out / 'summary.json').read_text())['energy']
+    assert energy['cycles'] == run.measures['cycles'] > 0
+    for key in ('energy_J', 'energy_per_cycle_J', 'energy_hotel_J'):
+        assert energy[key] == pytest.approx(run.measures[key], rel=0.03), key
+    assert energy['energy_pump_J'] == pytest.approx(run.measures['energy_pump_J'], rel=0.15)

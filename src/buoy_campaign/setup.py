@@ -12,7 +12,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml', 'README.md']),
-        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/campaigns', glob('campaigns/*.yaml')),
         ('share/' + PACKAGE + '/campaigns/missions', glob('campaigns/missions/*.yaml')),
     ],

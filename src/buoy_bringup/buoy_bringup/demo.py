@@ -8,8 +8,8 @@ safety supervisor and the recorder, every node on the plant's /clock. The demo s
 mission (an Argo profile, a switch to Glider mode, three yos, a switch back and an Argo ascent
 unless --mission names another), shows its progress until it completes or aborts, then
 summarises the bag (phases, depth, distance, each glide leg's steady angle beside the
-dynamics model flown through the same leg and its steady glide, aborts, driver faults) and
-plots it.
+dynamics model flown through the same leg and its steady glide, aborts, driver faults, the
+energy by buoy_model's power model) and plots it.
 
 Everything goes into ``runs/<date>-<time>/`` (``runs/latest`` links to it): ``bag/``,
 ``plots/``, ``summary.json`` (the keys of :mod:`buoy_log.summary`, plus ``speed``,
@@ -37,6 +37,7 @@ from buoy_control.sensors import VELOCITY_WINDOW
 from buoy_log.reader import BagReader
 from buoy_log.summary import format_summary, summarize
 from buoy_model import Dynamics, load_parameters, ParameterError
+from buoy_model.energy import PowerModel
 from buoy_msgs.msg import MissionEvent, MissionState
 from buoy_msgs.srv import StartMission
 from diagnostic_msgs.msg import DiagnosticArray
@@ -298,7 +299,7 @@ def main(argv=None) -> int:
         raise SystemExit(f'demo: the sim graph exited with status {graph_status}')
 
     reader = BagReader(out / 'bag')
-    summary = summarize(reader, physics.dynamics.integrate_inputs)
+    summary = summarize(reader, physics.dynamics.integrate_inputs, PowerModel.load())
     for yo, (dive, climb) in zip(summary['yos'], steady_model_angles(mission, physics)):
         yo.update(dive_steady_model_deg=dive, climb_steady_model_deg=climb)
     summary.update(speed=args.speed, wall_time=round(wall_time, 1))

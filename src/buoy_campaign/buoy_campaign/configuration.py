@@ -11,7 +11,7 @@ kept per process: a campaign flies many runs of few missions.
 import math
 import os
 
-import yaml
+from buoy_model import params
 
 ROS_PARAMETERS = 'ros__parameters'
 _PHYSICS = {}
@@ -31,15 +31,9 @@ def share_file(package, *parts):
 def read_mapping(path, expected):
     """Return the YAML mapping in ``path``; a ConfigurationError names the file and why."""
     try:
-        with open(path, encoding='utf-8') as stream:
-            data = yaml.safe_load(stream) or {}
-    except OSError as error:
-        raise ConfigurationError(f'{path}: cannot read: {error.strerror}') from error
-    except yaml.YAMLError as error:
-        raise ConfigurationError(f'{path}: not valid YAML: {error}') from error
-    if not isinstance(data, dict):
-        raise ConfigurationError(f'{path}: {expected}')
-    return data
+        return params.read_mapping(path, expected)
+    except params.ParameterError as error:
+        raise ConfigurationError(str(error)) from error
 
 
 def _read_nodes(path):

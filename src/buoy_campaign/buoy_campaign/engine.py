@@ -30,6 +30,7 @@ from buoy_drivers.protocols import ballast, dynamixel
 from buoy_log.summary import (leg_angle, PUMP_AT_TARGET, steady_samples, through_water,
                               WING_AT_TARGET)
 from buoy_model import kernel, load_parameters, ParameterError, Plant
+from buoy_model.energy import PowerModel
 from buoy_sim.emulators.actuators import PumpModel, ServoModel
 from buoy_sim.emulators.ballast_emulator import STALL_DETECT_TIME
 from buoy_sim.emulators.values import HullTruth
@@ -37,9 +38,8 @@ from buoy_sim.plant_source import DEFAULT_FLOOD
 import numpy as np
 
 from . import configuration
-from .energy import PowerModel
 from .instruments import DepthReading, quantised, sensor_models, TICK
-from .stepper import Actuators
+from .stepper import Actuators, PUMP_RUNNING, PUMPED_OUT, SERVO_MOVING
 
 DEVICES = ('depth', 'imu', 'hull', 'wing', 'ballast')
 NODES = ('mission', 'safety')
@@ -57,6 +57,7 @@ EPSILON = 1e-9              # s: times this close are the same instant
 NOISE_BLOCK = 4096          # normal draws taken from the generator at once
 HULL_AIR = HullTruth()      # the hull's air as the plant gives it to the hull board: constant
 PHASE_NAMES = {phase_name(p): p for p in Phase}
+PHASE_LABELS = {p: phase_name(p) for p in Phase}
 
 
 class RunSpecError(ValueError):
@@ -233,7 +234,7 @@ class Devices:
 
     @property
     def ballast_fault(self):
-        """The fault code (BallastState.FAULT_*) the driver reports of the controller's flags."""
+        """Return the fault code (BallastState.FAULT_*) the driver reports of the flags."""
         return ballast.fault_of(ballast.FLAG_STALL if self.stall_latched else 0)
 
 
@@ -400,11 +401,15 @@ class Run:
                                                   0.0, 0.0], wing_angle=servo.angle,
                            ballast_volume=pump.volume)
         self.dt = configuration.period(plant_node['step_rate'], 'plant step_rate')
+        self.profile, self.gravity = self.plant.dynamics.profile, params['environment.gravity']
         self.reference_density = params.reference_density
         self.sensor_models = sensor_models(self.drivers)
         self.depth_reading = DepthReading(self.sensor_models['depth'],
                                           self.drivers['depth_driver'])
-        self.power = PowerModel.load(spec.energy_params_file)
+        try:
+            self.power = PowerModel.load(spec.energy_params_file)
+        except ParameterError as error:
+            raise configuration.ConfigurationError(str(error)) from error
         self.rng = np.random.default_rng(spec.seed)
         self._noise, self._drawn = [], NOISE_BLOCK
         self.time_limit = spec.time_limit or self.default_time_limit()
@@ -667,9 +672,7 @@ class Run:
         count = math.ceil((until - plant.time) / dt - EPSILON)
         if count <= 0:
             return
-        actuators = self.actuators
-        gauge = kernel.gauge_pressure(self.depth, plant.dynamics.profile,
-                                      plant.dynamics.params['environment.gravity'])
+        actuators, depth = self.actuators, self.depth
         wing_angles, volumes = actuators.steps(dt, count)
         if self.flood:
             volumes += self.flood
@@ -677,8 +680,13 @@ class Run:
         self.now = plant.time
         self.depth = plant.port_depth
         self.devices.watch_pump(self.now)
-        self.power.add(actuators.totals, gauge, self.devices.servo.torque_enabled, count * dt,
-                       self.recorder.phase)
+        totals = actuators.totals
+        pumped_out = totals[PUMPED_OUT]
+        # the sea's pressure at the port, where the steps began (it multiplies the volume)
+        gauge = kernel.gauge_pressure(depth, self.profile, self.gravity) if pumped_out else 0.0
+        self.power.add(totals[PUMP_RUNNING], pumped_out, gauge, totals[SERVO_MOVING],
+                       self.devices.servo.torque_enabled, count * dt,
+                       PHASE_LABELS[self.recorder.phase])
 
     def finished(self):
         """Return the outcome once the run is over, else None."""
@@ -739,7 +747,7 @@ class Run:
         measures = self.recorder.measures()
         cycles = measures['yos'] + sum(1 for _, _, target, _ in self.events
                                        if target == 'surface')
-        measures.update(self.power.measures(cycles))
+        measures.update(self.power.measures(cycles, PHASE_NAMES))
         measures = {key: value if isinstance(value, str) or value is None else float(value)
                     for key, value in measures.items()}
         return RunResult(outcome, cause, list(self.events), measures,

@@ -10,6 +10,7 @@ from buoy_campaign import cli
 from buoy_campaign.outputs import read_results
 from buoy_log.reader import BagReader
 from buoy_log.summary import summarize
+from buoy_model.energy import PowerModel
 import pandas as pd
 import pytest
 import xarray as xr
@@ -80,6 +81,14 @@ def test_run_n_alone_reproduces_its_row_and_writes_a_bag(serial, tmp_path):
             '/mission/state', '/mission/events'} <= set(topics)
     assert topics['/mission/state'].type == 'buoy_msgs/msg/MissionState'
     assert not reader.problems
+    # the bag's actuator states give the energy the engine integrated, by the same model
+    energy = summarize(reader, power=PowerModel.load())['energy']
+    assert energy['energy_J'] == pytest.approx(alone['energy_J'][0], rel=0.03)
+    assert energy['energy_pump_J'] > 0.0 and energy['energy_servo_J'] > 0.0
+    assert sum(value for key, value in energy.items() if key.startswith('energy_') and key not in (
+        'energy_J', 'energy_pump_J', 'energy_servo_J', 'energy_hotel_J',
+        'energy_per_cycle_J')) == pytest.approx(energy['energy_J'], abs=0.05)
+    assert energy['cycles'] == 0 and energy['energy_per_cycle_J'] is None
 
 
 def test_the_bag_of_a_run_aborted_at_the_surface_holds_its_abort(tmp_path):

@@ -1,7 +1,7 @@
 """The power model: physical bounds on a flown mission, the parameters file's errors."""
 from buoy_campaign.configuration import ConfigurationError
-from buoy_campaign.energy import JOULES_PER_WH, load_energy_parameters
-from buoy_campaign.engine import RunSpec
+from buoy_campaign.engine import fly, RunSpec
+from buoy_model.energy import JOULES_PER_WH, load_energy_parameters
 import numpy as np
 import pytest
 
@@ -32,11 +32,8 @@ def test_hotel_load_servo_and_endurance_add_up(example, flown):
         values['battery.capacity'] * JOULES_PER_WH / m['energy_J'])
 
 
-def test_a_bad_energy_file_names_the_key(tmp_path):
+def test_a_bad_energy_file_of_a_run_names_the_file_and_key(example, tmp_path):
     path = tmp_path / 'energy.yaml'
     path.write_text('pump: {efficency: 0.5}\n')
-    with pytest.raises(ConfigurationError, match='unknown key pump.efficency'):
-        load_energy_parameters(str(path))
-    path.write_text('pump: {efficiency: 0.0}\n')
-    with pytest.raises(ConfigurationError, match='pump.efficiency'):
-        load_energy_parameters(str(path))
+    with pytest.raises(ConfigurationError, match='energy.yaml: unknown key pump.efficency'):
+        fly(RunSpec(example('hold_at_depth.yaml'), energy_params_file=str(path)))

@@ -23,7 +23,18 @@ Keys of the dictionary :func:`summarize` returns (``summary.json`` of ``./buoy d
   the same actuator motion from the same start;
 - ``aborts``: one ``{time, reason, cause}`` per abort event;
 - ``driver_faults``: ``{status name: {level name: count}}`` of every WARN, ERROR or STALE
-  /diagnostics status seen.
+  /diagnostics status seen;
+- ``energy`` (when a power model is given, :func:`summarize`; else None): J from the first
+  phase that is not idle to the end, by the campaign engine's keys (``buoy_model.energy``):
+  ``energy_J``, ``energy_pump_J``, ``energy_servo_J``, ``energy_hotel_J``, ``energy_<phase>_J``
+  for each phase flown (``energy_park_J``, ``energy_glide_dive_J``, ...), ``cycles`` (Argo
+  surfacings plus glide yos climbed), ``energy_per_cycle_J`` and ``endurance_cycles`` (the
+  battery in such cycles; None without a cycle). Integrated from the actuators' recorded
+  states: between two ``ballast/state`` samples of which one reports a flow, the pump moved
+  the volume between them at its rate (the largest flow of the bag), what the ballast lost
+  pushed out against the ``depth`` pressure above ATMOSPHERE; the servo moves while
+  ``wing/state`` says ``moving`` and holds with ``torque_enabled``, each state held until
+  the next.
 """
 import math
 import re
@@ -46,6 +57,7 @@ ACCELERATION_SPAN = 2.0    # s, the acceleration is the heave's change over this
 STEADY_MINIMUM = 5.0       # s: a shorter steady part is no steady part
 MODEL_STEP = 0.05          # s, the model's step when flown through a leg
 LEVEL_NAMES = {1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+ATMOSPHERE = 101325.0     # Pa, the depth driver's atmospheric_pressure (gauge = p - this)
 CONSTANT = re.compile(r'^\s*uint8\s+(PHASE|KIND)_([A-Z_]+)\s*=\s*(\d+)', re.MULTILINE)
 
 
@@ -248,17 +260,79 @@ def _yos(series, entries, names, model):
     return yos
 
 
+def _held(samples, times):
+    """Values of ``samples`` [(time, value)] held from each sample to the next, at ``times``."""
+    if not samples:
+        return None
+    at = np.array([time for time, _ in samples])
+    index = np.searchsorted(at, times, side='right') - 1
+    return [samples[i][1] if i >= 0 else samples[0][1] for i in index]
+
+
+def _pump_rates(samples):
+    """
+    [(time, (running fraction, m^3/s pushed out))] from ballast samples (time, volume, flow).
+
+    Between two samples of which one reports a flow the pump moved the volume between
+    them, at the largest flow reported (the pump's rate); a flow-less pair is a pump at rest
+    (the volume's noise is no water moved).
+    """
+    rate = max((abs(flow) for _, _, flow in samples), default=0.0)
+    found = []
+    for (t0, v0, f0), (t1, v1, f1) in zip(samples, samples[1:]):
+        span = t1 - t0
+        if span <= 0.0 or not (f0 or f1) or rate == 0.0:
+            found.append((t0, (0.0, 0.0)))
+            continue
+        found.append((t0, (min(1.0, abs(v1 - v0) / rate / span), max(0.0, v0 - v1) / span)))
+    if samples:
+        found.append((samples[-1][0], (0.0, 0.0)))
+    return found
+
+
+def _energy(series, entries, names, power):
+    """Return the energy measures of the mission's flight (see the module doc), or None."""
+    if power is None or not entries:
+        return None
+    start, end = entries[0][1], series.seconds(series.end)
+    wing = [(series.seconds(t), (m.moving, m.torque_enabled)) for t, m in series.get(WING_STATE)]
+    flows = _pump_rates([(series.seconds(t), m.volume, m.flow_rate)
+                         for t, m in series.get(BALLAST_STATE)])
+    pressures = [(series.seconds(t), m.pressure) for t, m in series.get(DEPTH)]
+    grid = sorted({start, end} | {t for samples in (wing, flows, pressures)
+                                  for t, _ in samples if start < t < end}
+                  | {t for _, t in entries})
+    grid = np.array(grid)
+    begins, durations = grid[:-1], np.diff(grid)
+    labels = {value: name.replace(' ', '_') for value, name in names.items()}
+    phase = _held([(t, labels.get(p, f'phase_{p}')) for p, t in entries], begins)
+    servo = _held(wing, begins) or [(False, False)] * len(begins)
+    pump = _held(flows, begins) or [(0.0, 0.0)] * len(begins)
+    pressure = _held(pressures, begins) or [ATMOSPHERE] * len(begins)
+    for k, duration in enumerate(durations):
+        moving, torque = servo[k]
+        running, out = pump[k]
+        power.add(running * duration, out * duration,
+                  max(0.0, pressure[k] - ATMOSPHERE), duration if moving else 0.0, torque,
+                  duration, phase[k])
+    sequence = [names.get(p) for p, _ in entries]
+    cycles = sequence.count('surface') + sum(
+        1 for a, b in zip(sequence, sequence[1:]) if a == 'glide climb' and b != 'abort')
+    return {key: _number(value) for key, value in power.measures(cycles).items()}
+
+
 def _number(value, digits=2):
     """Return a JSON-ready float (None for NaN)."""
     return None if value is None or math.isnan(value) else round(float(value), digits) + 0.0
 
 
-def summarize(reader, model=None) -> dict:
+def summarize(reader, model=None, power=None) -> dict:
     """
     Return the summary of the mission recorded in ``reader``'s bag (see the module doc).
 
     ``model(state, wing_angles, ballast_volumes, dt)`` -> state history (N, 6), e.g.
     buoy_model's ``Dynamics.integrate_inputs``: the model each glide leg is flown on too.
+    ``power``: a fresh ``buoy_model.energy.PowerModel``, integrated over the flight.
     """
     series = _Series(reader)
     names = constants(series.definitions.get(MISSION_STATE, ''), 'PHASE')
@@ -305,6 +379,7 @@ def summarize(reader, model=None) -> dict:
         'yos': _yos(series, entries, names, model),
         'aborts': aborts,
         'driver_faults': faults,
+        'energy': _energy(series, entries, names, power),
     }
 
 
@@ -346,6 +421,12 @@ def format_summary(summary: dict) -> str:
     lines.append('  driver faults seen: ' + ('none' if not faults else ', '.join(
         f"{name} ({', '.join(f'{level} x{count}' for level, count in sorted(tally.items()))})"
         for name, tally in sorted(faults.items()))))
+    energy = summary.get('energy')
+    if energy:
+        lines.append(f"  energy               {energy['energy_J']:.0f} J (pump "
+                     f"{energy['energy_pump_J']:.0f}, servo {energy['energy_servo_J']:.0f}, "
+                     f"hotel {energy['energy_hotel_J']:.0f}), {energy['cycles']:.0f} cycles, "
+                     f"{_text(energy['energy_per_cycle_J'], 'J')} per cycle")
     return '\n'.join(lines)
 
 

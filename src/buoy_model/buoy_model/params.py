@@ -112,6 +112,20 @@ def default_parameter_file():
     return Path(get_package_share_directory('buoy_model')) / 'config' / 'model.yaml'
 
 
+def read_mapping(path, expected):
+    """Return the YAML mapping in ``path`` ({} if empty); a ParameterError names the file."""
+    try:
+        with open(path, encoding='utf-8') as stream:
+            data = yaml.safe_load(stream) or {}
+    except OSError as error:
+        raise ParameterError(f'{path}: cannot read: {error.strerror}') from error
+    except yaml.YAMLError as error:
+        raise ParameterError(f'{path}: not valid YAML: {error}') from error
+    if not isinstance(data, dict):
+        raise ParameterError(f'{path}: {expected}')
+    return data
+
+
 def _read_yaml(path):
     """
     Return the model sections of a ROS parameters file (node ``/**`` then ``plant``.

@@ -54,6 +54,7 @@ def fault_of(flags: int) -> int:
         return FAULT_SENSOR
     return FAULT_NONE
 
+
 # Field formats and ranges (the controller's specification, src/buoy_drivers/README.md).
 MAX_VOLUME_ML = 10000.0
 MAX_FLOW_ML_S = 1000.0

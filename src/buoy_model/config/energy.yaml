@@ -1,7 +1,8 @@
-# The power model of the campaign engine (buoy_campaign): what the buoy draws, by device.
+# The power model of the buoy (buoy_model.energy): what it draws, by device. Flown by the
+# campaign engine (buoy_campaign) and integrated over a bag by the demo's summary (buoy_log).
 # SI units (W, Wh). Each figure says where it comes from: a datasheet, or a typical value
-# for the class of part when the vehicle's own part is not chosen yet. A user file passed
-# as RunSpec.energy_params_file names only the keys to change. Meaning: buoy_campaign README.
+# for the class of part when the vehicle's own part is not chosen yet. A user file (e.g.
+# RunSpec.energy_params_file) names only the keys to change. Meaning: buoy_model README.
 pump:
   # Hydraulic power to push water out against the sea (p_gauge * flow), over this
   # efficiency. Typical value: small DC gear pumps convert 20 to 40 % of their electrical
