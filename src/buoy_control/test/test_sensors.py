@@ -1,5 +1,5 @@
 """Sensors: the vertical velocity is a fit on current depth readings only."""
-from buoy_control.sensors import Sensors, VELOCITY_WINDOW
+from buoy_control.sensors import Sensors, VELOCITY_WINDOW, VerticalVelocity
 import pytest
 
 
@@ -31,3 +31,16 @@ def test_readings_sampled_long_before_they_are_heard_give_no_velocity():
         now = 10.0 + 0.1 * index
         sensors.on_depth(now, 1.0 + 0.1 * index, sampled=now - 3.0)
     assert sensors.velocity.value(11.0) == 0.0
+
+
+def test_the_velocity_is_worked_out_again_when_a_sample_leaves_the_window():
+    velocity = VerticalVelocity(window=2.0)
+    for k, depth in enumerate([0.0, 0.0, 0.0, 1.0, 2.0]):
+        velocity.add(k * 0.5, depth)
+    whole = velocity.value(2.0)             # the five samples
+    later = velocity.value(2.2)             # the first has left the window, none came
+    rest = VerticalVelocity(window=2.0)
+    for k, depth in enumerate([0.0, 0.0, 1.0, 2.0], start=1):
+        rest.add(k * 0.5, depth)
+    assert later == rest.value(2.2) != whole
+    assert velocity.value(2.2) == later
