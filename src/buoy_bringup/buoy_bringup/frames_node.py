@@ -10,7 +10,7 @@ loop. A bad file stops it at start with exit status 2 and every problem named.
 """
 from buoy_runtime import node
 from buoy_runtime.parameters import declare, text
-from geometry_msgs.msg import TransformStamped
+from buoy_runtime.transforms import transform_message
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -33,17 +33,6 @@ NODE_PARAMETERS = (
     text('frames_file', '', "The vehicle's frames file; empty: buoy_bringup's "
          'config/frames.yaml', read_only=True),
 )
-
-
-def transform_message(frame, stamp) -> TransformStamped:
-    """Return the geometry_msgs/TransformStamped of a :class:`frames.StaticFrame`."""
-    message = TransformStamped()
-    message.header.stamp = stamp
-    message.header.frame_id, message.child_frame_id = frame.parent, frame.child
-    t, r = message.transform.translation, message.transform.rotation
-    t.x, t.y, t.z = frame.translation
-    r.x, r.y, r.z, r.w = frame.rotation
-    return message
 
 
 class FramesNode(Node):

@@ -2,8 +2,8 @@
 import math
 import pathlib
 
-from buoy_bringup.frames import (FramesError, load_frames, parse_frames, quaternion_from_rpy,
-                                 StaticFrame)
+from buoy_bringup.frames import FramesError, load_frames, parse_frames, quaternion_from_rpy
+from buoy_sim.frames import Transform
 import pytest
 import yaml
 
@@ -42,7 +42,7 @@ def test_the_shipped_file_mounts_every_sensor_frame_of_the_drivers_in_base_link(
     driver_frames = {section['ros__parameters']['frame_id'] for section in drivers.values()}
     # wing_link turns with the wing (joint_states); every other driver frame is fixed here.
     assert set(frames) == driver_frames - {'wing_link'}
-    assert frames['imu_link'] == StaticFrame('base_link', 'imu_link', (0.0, 0.0, 0.05))
+    assert frames['imu_link'] == Transform('base_link', 'imu_link', (0.0, 0.0, 0.05))
     assert frames['hull_link'].translation == (0.0, 0.0, 0.10)
     assert frames['ballast_link'].translation == (0.0, 0.0, -0.05)
     assert all(frame.parent == 'base_link' and frame.rotation == (0.0, 0.0, 0.0, 1.0)

@@ -21,7 +21,7 @@ from buoy_model.params import SCHEMA
 from buoy_msgs.msg import BallastState, PlantState, WingState
 from buoy_runtime import diagnostics, node
 from buoy_runtime.parameters import declare, flag, floating, floating_list, text
-from geometry_msgs.msg import TransformStamped
+from buoy_runtime.transforms import transform_message
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMessage
@@ -84,17 +84,6 @@ def odometry_from_state(state, message=None) -> Odometry:
     twist = message.twist.twist
     twist.linear.x, twist.linear.y, twist.linear.z = state.u, 0.0, -state.w
     twist.angular.x, twist.angular.y, twist.angular.z = 0.0, state.q, 0.0
-    return message
-
-
-def transform_message(transform: frames.Transform, stamp) -> TransformStamped:
-    """Return a geometry_msgs/TransformStamped of a :class:`frames.Transform`."""
-    message = TransformStamped()
-    message.header.stamp = stamp
-    message.header.frame_id, message.child_frame_id = transform.parent, transform.child
-    t, r = message.transform.translation, message.transform.rotation
-    t.x, t.y, t.z = transform.translation
-    r.x, r.y, r.z, r.w = transform.rotation
     return message
 
 
