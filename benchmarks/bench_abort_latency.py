@@ -7,8 +7,8 @@ in the hold phase) that this process publishes with every sensor topic at SENSOR
 cause holds. Then one triggering message:
 
 - ``depth`` below max_depth: the supervisor checks at once, on the depth reading;
-- ``hull/status`` with the leak contact wet: seen at the next of its periodic checks
-  (``check_rate``, 20 Hz), so it waits half a period on average.
+- ``hull/status`` with the leak contact wet: the supervisor checks at once, on the hull
+  reading (before, a leak waited for the next periodic check, half of 50 ms on average).
 
 Latency: from the monotonic time just before the triggering message is published to the
 arrival of the first ``ballast/command`` here (nothing else commands the pump in this
@@ -197,7 +197,7 @@ def main() -> int:
               f'raw hop {len(hop)}', file=sys.stderr)
         return 1
     checked = {'over_depth': 'checked on the depth reading',
-               'leak': 'checked at the next periodic check (20 Hz)'}
+               'leak': 'checked on the hull reading'}
     for cause, values in aborts.items():
         for label, value, reference in zip(('median', 'p99'), median_p99(values),
                                            median_p99(hop)):

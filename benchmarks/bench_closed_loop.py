@@ -48,7 +48,7 @@ VOLUME_PER_METRE = 1e-5       # m^3 per m of depth: the commander's law (1.2 mL 
 SETPOINT = 30.0               # m, depth of zero ballast in the commander's law
 POLL_HZ = 20.0                # the depth driver's rate
 SAMPLES = 300                 # frames measured per path
-WARM_UP = 10                  # first frames dropped
+WARM_UP = 20                  # frames dropped after the loop first answers (1 s)
 HOP_PERIOD = 0.02             # s between raw-hop messages
 
 COMMANDER = r"""
@@ -114,6 +114,7 @@ class Devices:
         self.replies = keller.KellerParser(keller.ROLE_HOST)
         self.commands = ballast.BallastParser()
         self.replied, self.commanded = {}, {}
+        self.first_answered = None      # the first sequence a pump command answered
         self.links, self.masters, self.slaves = {}, {}, []
         for name in ('depth', 'ballast'):
             master, slave = os.openpty()
@@ -145,7 +146,10 @@ class Devices:
         read = time.monotonic()
         for command in self.commands.feed(data):
             if isinstance(command, ballast.SetTarget):
-                self.commanded.setdefault(sequence_of_target(command.target), read)
+                sequence = sequence_of_target(command.target)
+                self.commanded.setdefault(sequence, read)
+                if self.first_answered is None:
+                    self.first_answered = sequence
         os.write(self.masters['ballast'], self.pump.feed(data, read))
 
     def _run(self) -> None:
@@ -169,9 +173,23 @@ class Devices:
                     pass
 
     def latencies(self) -> list:
-        """Seconds from each reply to the command answering it (the sequences used once)."""
+        """
+        Seconds from each reply to the command answering it (the sequences used once).
+
+        Counted from WARM_UP frames after the first frame the loop answered: before that the
+        four processes are still matching their DDS endpoints, and the first answers came
+        40 to 140 ms late, which is start-up, not the loop.
+        """
+        if self.first_answered is None:
+            return []
+        first = self.first_answered + WARM_UP
         return [self.commanded[s] - self.replied[s] for s in sorted(self.replied)
-                if WARM_UP <= s < SEQUENCES and s in self.commanded]
+                if first <= s < SEQUENCES and s in self.commanded]
+
+    def measured(self) -> bool:
+        """Whether SAMPLES frames have been replied after the warm-up."""
+        return (self.first_answered is not None
+                and self.sequence >= self.first_answered + WARM_UP + SAMPLES)
 
     def close(self) -> None:
         self.stop.set()
@@ -224,8 +242,7 @@ def closed_loop() -> list:
         ]
         try:
             deadline = time.monotonic() + 60.0 + SAMPLES / POLL_HZ
-            while (len(devices.replied) < SAMPLES + WARM_UP or devices.sequence < SAMPLES) \
-                    and time.monotonic() < deadline:
+            while not devices.measured() and time.monotonic() < deadline:
                 time.sleep(0.1)
             time.sleep(1.0)                     # the last commands still on their way
         finally:

@@ -44,15 +44,16 @@ class SensorInputs:
     """
     The drivers' topics feeding one node's :class:`~buoy_control.sensors.Sensors`.
 
-    depth, hull/status, wing/state and ballast/state arrive through callbacks (``on_depth()``
-    runs after each depth reading: the supervisor checks at once). The IMU's 50 Hz serve only
+    depth, hull/status, wing/state and ballast/state arrive through callbacks; ``on_urgent()``
+    runs after each depth and hull reading, so the supervisor checks over-depth, a leak and
+    the hull pressure at once rather than at its next periodic check. The IMU's 50 Hz serve only
     its freshness and the frozen check, so they are taken in the node's own step
     (:meth:`take_polled`): no executor wake-up per message. The vertical velocity is fitted
     on the depth readings' stamps (when the driver sampled), so that a reading delayed on a
     loaded machine does not bend it (and a replay sees the same).
     """
 
-    def __init__(self, node, sensors, on_depth=None):
+    def __init__(self, node, sensors, on_urgent=None):
         self.node = node
         self.sensors = sensors
 
@@ -69,11 +70,13 @@ class SensorInputs:
         def depth(now, message):
             stamp = message.header.stamp
             sensors.on_depth(now, message.depth, stamp.sec + stamp.nanosec * 1e-9)
-            if on_depth is not None:
-                on_depth()
+            if on_urgent is not None:
+                on_urgent()
 
         def hull(now, message):
             sensors.on_hull(now, message.internal_pressure, message.leak)
+            if on_urgent is not None:
+                on_urgent()
 
         def wing(now, message):
             sensors.on_wing(now, message.angle, message.target, message.hardware_error,

@@ -48,3 +48,31 @@ def test_a_reading_before_simulation_time_begins_is_not_taken():
             node.destroy_node()
     finally:
         rclpy.shutdown(context=context)
+
+
+def test_depth_and_hull_readings_call_the_urgent_check_and_the_others_do_not():
+    # The supervisor checks over-depth and a leak on the reading itself: a leak waited for
+    # the next 20 Hz check (23 ms median in the abort_latency benchmark) before.
+    import rclpy
+    from buoy_control.ros_io import SensorInputs
+    from buoy_control.sensors import Sensors
+    from buoy_msgs.msg import BallastState, Depth, HullStatus, WingState
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('urgent', context=context)
+        sensors, urgent = Sensors(), []
+        inputs = SensorInputs(node, sensors, on_urgent=lambda: urgent.append(
+            (sensors.leak, sensors.depth)))
+        callbacks = {s.topic_name.lstrip('/'): s.callback
+                     for name, s in inputs.by_sensor.items() if name != 'imu'}
+        callbacks['wing/state'](WingState(angle=1.0, min_angle=-1.5, max_angle=1.5))
+        callbacks['ballast/state'](BallastState(min_volume=-5e-4, max_volume=5e-4))
+        assert urgent == []
+        callbacks['hull/status'](HullStatus(internal_pressure=100000.0, leak=True))
+        callbacks['depth'](Depth(depth=9.5))
+        assert urgent == [(True, None), (True, 9.5)]     # each reading taken before its check
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
