@@ -29,7 +29,7 @@ from graph_run import bench_session, breakdown, measure_cores, run_graph, spin_u
 from report import HIGHER, LOWER, report
 import yaml
 
-FACTORS = (1.0, 2.0, 5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0)
+FACTORS = (1.0, 2.0, 5.0, 10.0, 12.0, 15.0, 20.0, 30.0, 50.0, 100.0)
 GOAL = 10.0
 WINDOW = 8.0            # wall s measured per factor
 READY_TIMEOUT = 90.0    # wall s for the graph to come up

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-SPEED = 4.0
+SPEED = 8.0
 SEEDS = (19, 2)     # first seed, runs
 WAIT = 1500.0       # wall s for both runs on a loaded 2-core machine
 

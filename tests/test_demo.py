@@ -32,7 +32,7 @@ import pytest
 import yaml
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1500)]
-DEMO_TIMEOUT = 900.0      # wall s: about 4 minutes at the default speed on 2 loaded cores
+DEMO_TIMEOUT = 900.0      # wall s: about 2 minutes at the default speed on 2 loaded cores
 REPLAY_TIMEOUT = 600.0    # wall s
 LOOK_PERIOD = 1.0         # wall s between two looks at the live graph's topics
 KEPT_AFTER_TAMPERING = 20.0   # s of bag kept after the transition taken out

@@ -17,7 +17,7 @@ import sys
 
 import pytest
 
-SPEED = 4.0
+SPEED = 8.0
 WAIT = 3000.0    # wall s for the whole run on a loaded 2-core machine
 CAUSES = {'leak', 'stale', 'frozen', 'actuator_fault', 'heartbeat_lost', 'over_depth'}
 PHASES = {'descent', 'park', 'glide_dive', 'inflect', 'glide_climb', 'ascent'}

@@ -47,7 +47,7 @@ from rclpy.parameter import Parameter
 import yaml
 
 DEFAULT_MISSION = 'tank_demo.yaml'
-DEFAULT_SPEED = 4.0            # simulation s per wall s (the sim graph keeps up at 5x on 2 cores)
+DEFAULT_SPEED = 8.0            # simulation s per wall s (the sim graph keeps up at 10x on 2 cores)
 PROGRESS_PERIOD = 2.0          # wall s between progress lines
 START_TIMEOUT = 60.0           # wall s for the graph to come up and accept the mission
 OVERTIME_FACTOR = 2.0          # the demo gives up at this multiple of the plan's duration

@@ -54,7 +54,7 @@ import rclpy
 from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 
-DEFAULT_SPEED = 4.0           # simulation s per wall s: all scenarios pass at 4x on 2 loaded cores
+DEFAULT_SPEED = 8.0           # simulation s per wall s: all scenarios pass at 8x on 2 loaded cores
 READY_NODES = ('depth_driver', 'imu_driver', 'hull_driver', 'wing_driver', 'ballast_driver',
                'mission', 'safety')
 READY_TIMEOUT = 180.0         # wall s for the graph's nodes to report OK

@@ -9,7 +9,7 @@ mission:
     plant_params: ''            # dynamics overrides for the plans; empty: buoy_model defaults
 safety:
   ros__parameters:
-    check_rate: 20.0            # Hz, cause checks (also on every depth reading)
+    check_rate: 20.0            # Hz, cause checks (also on every depth and hull reading)
     status_rate: 2.0            # Hz, safety/status (also on every change)
     command_period: 0.5         # s, while armed the commands are sent at least this often
     discovery_window: 5.0       # wall s from start-up: a sensor with no publisher yet is not stale
