@@ -34,7 +34,8 @@ from .safety import (ARMING_PHASES, COMMANDED, EMERGENCY_NOT_FOLLOWED, Heartbeat
 from .sensors import FirstReadings, Sensors
 
 PARAMETERS = (
-    floating('check_rate', 20.0, 'Cause checks per second (also on every depth and hull reading), Hz',
+    floating('check_rate', 20.0,
+             'Cause checks per second (also on every depth and hull reading), Hz',
              1.0, 200.0),
     floating('status_rate', 2.0, 'safety/status rate (also on every change), Hz', 0.5, 50.0),
     floating('command_period', 0.5, 'While armed, the current commands are sent at least '
