@@ -19,6 +19,7 @@ import sys
 import time
 
 from ament_index_python.packages import get_package_share_directory
+from buoy_bringup.demo import DEFAULT_SPEED
 from buoy_campaign.engine import fly, PHASE_NAMES, RunSpec
 from buoy_control import replay as comparison
 from buoy_control.mission import load_mission_file
@@ -38,11 +39,13 @@ LOOK_PERIOD = 1.0         # wall s between two looks at the live graph's topics
 KEPT_AFTER_TAMPERING = 20.0   # s of bag kept after the transition taken out
 # s: how far the engine's phase changes may be from the graph's, from the mission's start.
 # A graph's transition lands on a 10 Hz depth sample seen through the serial latency and the
-# /clock steps (20 ms at 4x), and its lateness carries into every later phase; the engine
-# starts with no sensor heard yet (the graph's drivers stream before the start). Measured:
-# 1.8 s at most over the demo's 23 transitions at 4x on a loaded machine. A real divergence
-# (a missed inflection, a phase timeout) is tens of seconds.
-ENGINE_TOLERANCE = 4.0
+# /clock steps (40 ms at 8x), and its lateness carries into every later phase; the engine
+# starts with no sensor heard yet (the graph's drivers stream before the start). The wall
+# time's latencies count speed times over in simulation time, so the tolerance is a second
+# per unit of the demo's speed. Measured over the demo's 23 transitions on a loaded machine:
+# 1.8 s at most at 4x, 4.2 s at 8x (the 20th). A real divergence (a missed inflection, a
+# phase timeout) is tens of seconds.
+ENGINE_TOLERANCE = 1.0 * DEFAULT_SPEED
 
 
 @dataclass
