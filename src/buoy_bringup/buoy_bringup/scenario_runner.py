@@ -52,6 +52,7 @@ from buoy_runtime import node as runtime
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import rclpy
 from rclpy.parameter import Parameter
+from rclpy.time import Time
 from std_srvs.srv import Trigger
 
 DEFAULT_SPEED = 8.0           # simulation s per wall s: all scenarios pass at 8x on 2 loaded cores
@@ -65,6 +66,7 @@ WALL_FACTOR = 3.0             # a wait of T simulation s gives up after 3 T / sp
 WALL_MARGIN = 60.0            # wall s
 STOP_TIMEOUT = 60.0           # wall s for the graph to stop after SIGINT
 QUIET_TIME = 0.5              # wall s with no /diagnostics: a stopped graph's last ones are in
+CLOCK_AGREEMENT = 5.0         # simulation s: this node's clock follows the running graph's
 NOT_KILLABLE = ('plant',)     # required: killing it stops the graph
 
 
@@ -159,9 +161,18 @@ class Runner:
         return future.result()
 
     def ready(self):
-        """Wait until every driver and both control nodes report OK on /diagnostics."""
+        """
+        Wait until the drivers and both control nodes report OK, and this clock is the graph's.
+
+        The clock: this node's simulation time within CLOCK_AGREEMENT of the new plant's
+        plant/state stamp. A second graph starts its /clock at 0; a node still at the last
+        graph's time took the mission's start from it (./buoy chaos, seed 20 at 8x: a
+        start at 614 s, so the kill at 341.7 s never fell due).
+        """
         def ok():
-            return all(self.levels.get(name) == DiagnosticStatus.OK for name in READY_NODES)
+            return (all(self.levels.get(name) == DiagnosticStatus.OK for name in READY_NODES)
+                    and self.plant is not None and abs(self.sim_time() - Time.from_msg(
+                        self.plant.header.stamp).nanoseconds * 1e-9) < CLOCK_AGREEMENT)
         if not self.wait(ok, wall_timeout=READY_TIMEOUT):
             raise Stopped(f'the graph did not come up within {READY_TIMEOUT:g} s: '
                           f'{self.levels} (see {self.log_path})')
