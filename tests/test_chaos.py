@@ -10,9 +10,10 @@ mission's events and the outcome in it.
 import json
 import sys
 
+from buoy_bringup.demo import DEFAULT_SPEED
 import pytest
 
-SPEED = 8.0
+SPEED = DEFAULT_SPEED   # the runner's own default
 SEEDS = (19, 2)     # first seed, runs
 WAIT = 1500.0       # wall s for both runs on a loaded 2-core machine
 

@@ -15,9 +15,10 @@ the drivers' dead-man tripped and the buoy surfaced.
 import json
 import sys
 
+from buoy_bringup.scenario_runner import DEFAULT_SPEED
 import pytest
 
-SPEED = 8.0
+SPEED = DEFAULT_SPEED   # the runner's own default
 WAIT = 3000.0    # wall s for the whole run on a loaded 2-core machine
 CAUSES = {'leak', 'stale', 'frozen', 'actuator_fault', 'heartbeat_lost', 'over_depth'}
 PHASES = {'descent', 'park', 'glide_dive', 'inflect', 'glide_climb', 'ascent'}
